@@ -1,0 +1,3 @@
+"""arl: action-based representation learning for autonomous driving."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,1 @@
+"""Benchmarks behind ``arl bench``: each prints JSON lines, one per measured figure."""

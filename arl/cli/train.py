@@ -1,0 +1,28 @@
+"""The ``arl-train`` console script (a Hydra app)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+from arl.cli.errors import friendly_errors
+from arl.config import conf_dir
+
+
+@hydra.main(version_base="1.3", config_path=conf_dir(), config_name="train")
+def _app(cfg: DictConfig) -> None:
+    from arl.train import run
+
+    with friendly_errors():
+        run(cfg, Path(HydraConfig.get().runtime.output_dir))
+
+
+def main() -> None:
+    _app()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,71 @@
+"""Where the configs live, and building plugins from config sections strictly.
+
+A config key that no parameter takes is an error here, never silently ignored: a
+mistyped ``objective.speed_wieght`` must not train with the default.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from arl.registry import registry
+
+
+class ConfigError(ValueError):
+    """A config value or key that cannot be used; the message names it."""
+
+
+def conf_dir() -> str:
+    """The config folder: ``arl/conf`` inside a wheel, the repo's ``conf/`` in a checkout."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "conf", here.parent / "conf"):
+        if (candidate / "train.yaml").exists():
+            return str(candidate)
+    raise ConfigError(f"arl's config folder is missing (looked in {here / 'conf'} and {here.parent / 'conf'})")
+
+
+def accepted_parameters(cls) -> set[str] | None:
+    """Keyword parameters of ``cls`` along its MRO while constructors pass ``**kwargs`` up."""
+    names: set[str] = set()
+    for klass in inspect.getmro(cls):
+        init = klass.__dict__.get("__init__")
+        if init is None:
+            continue
+        params = inspect.signature(init).parameters.values()
+        names |= {p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            return names - {"self"}
+    return None  # takes anything
+
+
+def to_kwargs(section: DictConfig | dict) -> dict[str, Any]:
+    if isinstance(section, DictConfig):
+        return OmegaConf.to_container(section, resolve=True)
+    return dict(section)
+
+
+def build_plugin(group: str, section: DictConfig | dict, *args, **extra) -> Any:
+    """``registry(group).get(section.name)(*args, **params, **extra)``, checking every key."""
+    params = to_kwargs(section)
+    if "name" not in params:
+        raise ConfigError(f"{group} config has no 'name'; installed: {', '.join(registry(group).names())}")
+    name = params.pop("name")
+    cls = registry(group).get(name)
+    allowed = accepted_parameters(cls)
+    if allowed is not None:
+        unknown = sorted(set(params) - allowed)
+        if unknown:
+            kind = registry(group).kind
+            raise ConfigError(f"{kind}.{unknown[0]}: not a parameter of {kind} '{name}'; "
+                              f"parameters: {', '.join(sorted(allowed - set(extra) - {'encoder'}))}")
+    return cls(*args, **params, **extra)
+
+
+def check_keys(section: DictConfig | dict, allowed, where: str) -> None:
+    unknown = sorted(set(section) - set(allowed))
+    if unknown:
+        raise ConfigError(f"{where}{unknown[0]}: unknown key; keys: {', '.join(sorted(allowed))}")

@@ -1,0 +1,70 @@
+"""The dataset folder of the contract: what a sample and a manifest must hold.
+
+One place states the format so that the writer, the loader and ``arl data check`` can
+never disagree about it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+FORMAT_NAME = "arl-shards"
+FORMAT_VERSION = 1
+IMAGE_SIZE = (88, 200)  # rows, columns of every camera image
+CAMERAS = ("central", "left", "right")
+META_KEYS = ("episode", "frame", "time_s", "town", "weather", "traffic", "policy", "speed",
+             "command", "action", "affordances", "collision")
+ACTION_KEYS = ("steer", "throttle", "brake")
+BINARY_AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light")
+AFFORDANCE_KEYS = BINARY_AFFORDANCES + ("relative_angle",)
+COMMANDS = ("follow", "left", "right", "straight")
+ANGLE_BINS = [round(-0.5 + 0.05 * i, 2) for i in range(21)]  # radians, for the histogram
+
+
+class DatasetError(ValueError):
+    """The dataset folder breaks the contract; the message names the file and the key."""
+
+
+def sample_key(episode: int, frame: int, prefix: str = "") -> str:
+    return f"{prefix}e{episode:06d}_f{frame:06d}"
+
+
+def missing_meta_keys(meta: dict) -> list[str]:
+    missing = [k for k in META_KEYS if k not in meta]
+    if "action" in meta:
+        missing += [f"action.{k}" for k in ACTION_KEYS if k not in meta["action"]]
+    if "affordances" in meta:
+        missing += [f"affordances.{k}" for k in AFFORDANCE_KEYS if k not in meta["affordances"]]
+    return missing
+
+
+def read_manifest(folder: str | Path) -> dict:
+    """The manifest of ``folder``, with a one-line error for every way it can be unusable."""
+    folder = Path(folder)
+    if not folder.exists():
+        raise DatasetError(f"{folder}: data folder does not exist")
+    if not folder.is_dir():
+        raise DatasetError(f"{folder}: not a folder")
+    path = folder / "manifest.json"
+    if not path.exists():
+        tars = sorted(folder.glob("*.tar"))
+        what = "no shards and no manifest.json" if not tars else f"{len(tars)} shards but no manifest.json"
+        raise DatasetError(f"{folder}: {what} (is this an arl-collect output folder?)")
+    try:
+        manifest = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise DatasetError(f"{path}: not valid JSON ({exc})") from None
+    for key in ("format", "version", "shards", "frames"):
+        if key not in manifest:
+            raise DatasetError(f"{path}: missing key '{key}'")
+    if manifest["format"] != FORMAT_NAME:
+        raise DatasetError(f"{path}: format '{manifest['format']}' is not '{FORMAT_NAME}'")
+    if manifest["version"] > FORMAT_VERSION:
+        raise DatasetError(f"{path}: format version {manifest['version']} is newer than this arl reads ({FORMAT_VERSION})")
+    if not manifest["shards"]:
+        raise DatasetError(f"{path}: the dataset has no shards")
+    for shard in manifest["shards"]:
+        if not (folder / shard["name"]).exists():
+            raise DatasetError(f"{folder / shard['name']}: shard listed in manifest.json is missing")
+    return manifest

@@ -1,0 +1,159 @@
+"""Writes the contract's dataset folder; never leaves a partial file under a final name.
+
+Shards are plain tar files written with fixed metadata (mtime 0, uid 0, sorted members)
+so that the same frames always give the same bytes: collection can then be checked for
+determinism, and resumed runs compared with uninterrupted ones.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import tarfile
+from collections import Counter
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+from PIL import Image
+
+from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, FORMAT_NAME, FORMAT_VERSION,
+                     IMAGE_SIZE, DatasetError, missing_meta_keys, sample_key)
+
+
+def encode_jpeg(image: np.ndarray, quality: int = 90) -> bytes:
+    buf = io.BytesIO()
+    Image.fromarray(image).save(buf, format="JPEG", quality=quality)
+    return buf.getvalue()
+
+
+def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
+    info = tarfile.TarInfo(name)
+    info.size = len(data)
+    info.mtime = 0
+    info.mode = 0o644
+    tar.addfile(info, io.BytesIO(data))
+
+
+def sha256_of(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _discard(tmp: Path) -> None:
+    try:
+        tmp.unlink(missing_ok=True)
+    except OSError:
+        pass  # the folder itself is unusable: nothing was written there
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        _discard(tmp)
+        raise DatasetError(f"{path}: cannot write ({exc.strerror or exc})") from None
+
+
+class LabelStats:
+    """Running label statistics of the manifest (positives, angle histogram, commands)."""
+
+    def __init__(self):
+        self.positives = Counter({k: 0 for k in BINARY_AFFORDANCES})
+        self.commands = Counter({c: 0 for c in COMMANDS})
+        self.angle_counts = np.zeros(len(ANGLE_BINS) + 1, dtype=np.int64)
+
+    def add(self, meta: dict) -> None:
+        aff = meta["affordances"]
+        for k in BINARY_AFFORDANCES:
+            self.positives[k] += int(aff[k])
+        self.commands[meta["command"]] += 1
+        self.angle_counts[np.searchsorted(ANGLE_BINS, aff["relative_angle"], side="right")] += 1
+
+    def merge(self, other: "LabelStats") -> None:
+        self.positives.update(other.positives)
+        self.commands.update(other.commands)
+        self.angle_counts += other.angle_counts
+
+    def to_json(self) -> dict:
+        return {"positives": dict(self.positives), "commands": dict(self.commands),
+                "relative_angle_hist": {"edges": ANGLE_BINS, "counts": self.angle_counts.tolist(),
+                                        "note": "counts[0] < edges[0] <= counts[1] < edges[1] ..."}}
+
+
+def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "") -> dict:
+    """Write one shard of whole episodes; returns its manifest entry.
+
+    Each frame is ``{"images": {"central": HxWx3 uint8, ...}, "meta": {...}}`` (or
+    ``"jpegs"`` with bytes already encoded). The tar is written under a temporary name
+    and renamed only once complete and synced.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    stats = LabelStats()
+    frames = n_episodes = 0
+    try:
+        with tarfile.open(tmp, "w", format=tarfile.USTAR_FORMAT) as tar:
+            for episode in episodes:
+                n_episodes += 1
+                for fr in episode:
+                    meta = fr["meta"]
+                    missing = missing_meta_keys(meta)
+                    if missing:
+                        raise DatasetError(f"{path}: frame {meta.get('frame', '?')} of episode "
+                                           f"{meta.get('episode', '?')} lacks meta key '{missing[0]}'")
+                    key = sample_key(meta["episode"], meta["frame"], key_prefix)
+                    jpegs = fr.get("jpegs") or {}
+                    for cam, img in sorted(fr.get("images", {}).items()):
+                        if img.shape[:2] != IMAGE_SIZE:
+                            raise DatasetError(f"{path}: {key}.{cam}.jpg has shape {img.shape[:2]}, not {IMAGE_SIZE}")
+                        jpegs = {**jpegs, cam: encode_jpeg(img)}
+                    for cam, data in sorted(jpegs.items()):
+                        _add(tar, f"{key}.{cam}.jpg", data)
+                    _add(tar, f"{key}.meta.json", json.dumps(meta, sort_keys=True).encode())
+                    stats.add(meta)
+                    frames += 1
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        _discard(tmp)
+        raise DatasetError(f"{path}: cannot write shard ({exc.strerror or exc})") from None
+    except BaseException:
+        _discard(tmp)
+        raise
+    return {"name": path.name, "frames": frames, "episodes": n_episodes,
+            "sha256": sha256_of(path), "labels": stats.to_json()}
+
+
+def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: list[str],
+                   config: dict, episodes: int) -> dict:
+    """The manifest, written last: a folder without one is, by definition, unfinished."""
+    stats = LabelStats()
+    for shard in shards:
+        lab = shard["labels"]
+        part = LabelStats()
+        part.positives.update(lab["positives"])
+        part.commands.update(lab["commands"])
+        part.angle_counts += np.asarray(lab["relative_angle_hist"]["counts"])
+        stats.merge(part)
+    frames = sum(s["frames"] for s in shards)
+    manifest = {
+        "format": FORMAT_NAME, "version": FORMAT_VERSION,
+        "frames": frames, "episodes": episodes, "hours": frames / fps / 3600.0, "fps": fps,
+        "sensors": sensors, "config": config,
+        "shards": [{k: s[k] for k in ("name", "frames", "episodes", "sha256")} for s in shards],
+        "labels": stats.to_json(),
+    }
+    atomic_write_bytes(Path(folder) / "manifest.json", json.dumps(manifest, indent=1, sort_keys=True).encode())
+    return manifest

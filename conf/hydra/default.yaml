@@ -1,0 +1,8 @@
+# @package hydra
+run:
+  dir: ${out_dir}
+sweep:
+  dir: ${out_dir}
+  subdir: ${hydra.job.num}
+job:
+  chdir: false

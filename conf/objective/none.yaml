@@ -1,0 +1,2 @@
+# no pre-training: exports the seeded random initialisation
+name: none

@@ -1,0 +1,20 @@
+# arl-train: pre-train an encoder with one objective. Every key can be overridden on
+# the command line; `-m` sweeps (e.g. -m objective=bc,inverse seed=0,1,2).
+defaults:
+  - encoder: tiny
+  - objective: bc
+  - data: shards
+  - trainer: cpu
+  - logger: csv
+  - callbacks: default
+  - hydra: default
+  - _self_
+  - experiment: null
+  - debug: null
+
+task: train
+seed: 0
+# the run folder; a folder that already holds checkpoints/last.ckpt is resumed
+out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}
+# auto: resume when out_dir has checkpoints/last.ckpt; never: refuse such a folder
+resume: auto

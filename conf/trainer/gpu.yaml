@@ -1,0 +1,9 @@
+accelerator: gpu
+devices: 1
+strategy: auto
+precision: bf16-mixed
+max_steps: 100000
+max_epochs: -1
+log_every_n_steps: 50
+num_sanity_val_steps: 0
+enable_model_summary: false

@@ -1,0 +1,3 @@
+name: speed_prediction
+hidden: 32
+lr: 1.0e-3
