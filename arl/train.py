@@ -15,7 +15,7 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import ConfigError, build_plugin, check_keys, to_kwargs
+from arl.config import ConfigError, accepted_parameters, build_plugin, check_keys, to_kwargs
 from arl.data.datamodule import ShardDataModule
 
 log = logging.getLogger("arl.train")
@@ -66,8 +66,15 @@ def resume_checkpoint(cfg: DictConfig, run_dir: Path) -> str | None:
     return None
 
 
-def run(cfg: DictConfig, run_dir: Path) -> dict:
+def check_config(cfg: DictConfig) -> None:
+    """Every key must be one something reads: typos in files fail like typos on the command line."""
     check_keys(cfg, TOP_LEVEL, "")
+    check_keys(cfg.trainer, accepted_parameters(L.Trainer) - {"logger", "callbacks", "default_root_dir"}, "trainer.")
+    check_keys(cfg.data, accepted_parameters(ShardDataModule) - {"pairs", "seed"}, "data.")
+
+
+def run(cfg: DictConfig, run_dir: Path) -> dict:
+    check_config(cfg)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     L.seed_everything(cfg.seed, workers=True, verbose=False)
@@ -85,7 +92,10 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     if ckpt:
         log.info("resuming from %s", ckpt)
     trainer.fit(objective, datamodule=data, ckpt_path=ckpt, weights_only=True)
+    # last.ckpt is the state at the end of the run, not at the last periodic save
+    trainer.save_checkpoint(run_dir / "checkpoints" / "last.ckpt")
     result = {"steps": trainer.global_step}
     if trainer.is_global_zero:
         result["encoder"] = str(save_encoder(objective.encoder, cfg.encoder, run_dir))
+        log.info("wrote %s after %d steps", result["encoder"], trainer.global_step)
     return result

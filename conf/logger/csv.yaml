@@ -2,4 +2,4 @@ csv:
   _target_: lightning.pytorch.loggers.CSVLogger
   save_dir: ${hydra:runtime.output_dir}
   name: logs
-  version: ""
+  version: null   # logs/version_N: a resumed run adds a version, never overwrites one
