@@ -73,8 +73,19 @@ def check_config(cfg: DictConfig) -> None:
     check_keys(cfg.data, accepted_parameters(ShardDataModule) - {"pairs", "seed"}, "data.")
 
 
+def _one_log_stream() -> None:
+    """Lightning adds its own console handler; under Hydra, whose root handlers also print
+    and write train.log, every line would appear twice."""
+    for name in ("lightning", "lightning.pytorch", "lightning.fabric"):
+        logger = logging.getLogger(name)
+        for handler in list(logger.handlers):
+            logger.removeHandler(handler)
+        logger.propagate = True
+
+
 def run(cfg: DictConfig, run_dir: Path) -> dict:
     check_config(cfg)
+    _one_log_stream()
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     L.seed_everything(cfg.seed, workers=True, verbose=False)
@@ -93,7 +104,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         log.info("resuming from %s", ckpt)
     trainer.fit(objective, datamodule=data, ckpt_path=ckpt, weights_only=True)
     # last.ckpt is the state at the end of the run, not at the last periodic save
-    trainer.save_checkpoint(run_dir / "checkpoints" / "last.ckpt")
+    trainer.save_checkpoint(run_dir / "checkpoints" / "last.ckpt", weights_only=False)
     result = {"steps": trainer.global_step}
     if trainer.is_global_zero:
         result["encoder"] = str(save_encoder(objective.encoder, cfg.encoder, run_dir))

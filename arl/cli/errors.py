@@ -19,3 +19,26 @@ def friendly_errors():
     except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
+
+
+def check_out_dir(argv: list[str]) -> None:
+    """Stop with one line when ``out_dir=...`` cannot be created.
+
+    Hydra makes the run folder before any of our code runs and reports a failure there
+    as a traceback; this looks first, from the command line alone.
+    """
+    import os
+    from pathlib import Path
+
+    for arg in argv:
+        if arg.startswith("out_dir="):
+            path = Path(arg.split("=", 1)[1]).expanduser().absolute()
+            probe = path
+            while not probe.exists() and probe != probe.parent:
+                probe = probe.parent
+            if not probe.is_dir():
+                print(f"error: out_dir={path}: {probe} is not a folder", file=sys.stderr)
+                raise SystemExit(2)
+            if not os.access(probe, os.W_OK | os.X_OK):
+                print(f"error: out_dir={path}: {probe} is not writable", file=sys.stderr)
+                raise SystemExit(2)

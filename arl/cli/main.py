@@ -45,6 +45,56 @@ def _data_synth(args) -> None:
     print(f"wrote {m['frames']} frames in {len(m['shards'])} shards to {args.out}")
 
 
+def _data_check(args) -> None:
+    from arl.data.check import check_dataset, problem_lines
+    from arl.data.format import read_manifest
+
+    problems = check_dataset(args.data)
+    for line in problem_lines(problems, args.max_per_file):
+        print(line)
+    if problems:
+        print(f"{len(problems)} problems", file=sys.stderr)
+        raise SystemExit(1)
+    m = read_manifest(args.data)
+    print(f"{len(m['shards'])} shards, {m['frames']} frames: ok")
+
+
+def _data_stats(args) -> None:
+    from arl.data.stats import dataset_stats, plot, table
+
+    stats = dataset_stats(args.data)
+    print(table(stats))
+    if args.png:
+        plot(stats, args.png, title=args.data)
+        print(f"wrote {args.png}")
+
+
+def _data_subset(args) -> None:
+    from arl.data.subset import make_subset
+
+    m = make_subset(args.data, args.out, fraction=args.fraction, hours=args.hours, seed=args.seed,
+                    window=args.window, sigma=args.sigma)
+    print(f"wrote {m['frames']} frames ({m['hours']:.3f} h) in {m['config']['windows']} windows of "
+          f"{m['episodes']} episodes to {args.out}")
+
+
+def _data_merge(args) -> None:
+    from arl.data.merge import merge_datasets
+
+    m = merge_datasets(args.parts, args.out, copy=args.copy)
+    print(f"merged {len(m['config']['merged_from'])} parts: {m['frames']} frames in {len(m['shards'])} "
+          f"shards to {args.out}")
+
+
+def _data_import_carla(args) -> None:
+    from arl.data.carla_import import import_carla
+
+    m, skipped = import_carla(args.src, args.out, town=args.town, weather=args.weather, traffic=args.traffic,
+                              fps=args.fps, episodes_per_shard=args.episodes_per_shard, skip_bad=args.skip_bad)
+    print(f"wrote {m['frames']} frames of {m['episodes']} episodes in {len(m['shards'])} shards to {args.out}"
+          + (f" ({skipped} bad frames skipped)" if skipped else ""))
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="arl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -71,6 +121,44 @@ def parser() -> argparse.ArgumentParser:
     synth.add_argument("--cameras", nargs="+", default=["central"])
     synth.add_argument("--seed", type=int, default=0)
     synth.set_defaults(func=_data_synth)
+
+    check = dsub.add_parser("check", help="validate a dataset folder against the contract and its manifest")
+    check.add_argument("data")
+    check.add_argument("--max-per-file", type=int, default=20, help="problem lines shown per file")
+    check.set_defaults(func=_data_check)
+
+    stats = dsub.add_parser("stats", help="hours, frames, label distribution (table, optional PNG)")
+    stats.add_argument("data")
+    stats.add_argument("--png", help="also plot the distributions to this PNG")
+    stats.set_defaults(func=_data_stats)
+
+    subset = dsub.add_parser("subset", help="a labelled subset of contiguous clips, heading angle ~ Gaussian")
+    subset.add_argument("data")
+    size = subset.add_mutually_exclusive_group(required=True)
+    size.add_argument("--fraction", type=float, help="of the source frames, e.g. 0.01")
+    size.add_argument("--hours", type=float)
+    subset.add_argument("--out", required=True)
+    subset.add_argument("--seed", type=int, default=0)
+    subset.add_argument("--window", type=int, default=30, help="frames per clip")
+    subset.add_argument("--sigma", type=float, help="target std of the angle in rad (default: the data's)")
+    subset.set_defaults(func=_data_subset)
+
+    merge = dsub.add_parser("merge", help="one dataset folder over several collected parts (shards hard-linked)")
+    merge.add_argument("parts", nargs="+", help="part folders, or one folder whose subfolders are the parts")
+    merge.add_argument("--out", required=True)
+    merge.add_argument("--copy", action="store_true", help="copy shards instead of hard-linking them")
+    merge.set_defaults(func=_data_merge)
+
+    carla = dsub.add_parser("import-carla", help="convert ARL/coiltraine episode folders into shards")
+    carla.add_argument("src")
+    carla.add_argument("--out", required=True)
+    carla.add_argument("--town", default="unknown")
+    carla.add_argument("--weather", default="unknown")
+    carla.add_argument("--traffic", default="unknown")
+    carla.add_argument("--fps", type=float, default=20.0)
+    carla.add_argument("--episodes-per-shard", type=int, default=1)
+    carla.add_argument("--skip-bad", action="store_true", help="warn about and skip bad frames instead of failing")
+    carla.set_defaults(func=_data_import_carla)
     return p
 
 

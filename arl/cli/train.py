@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from arl.cli.errors import friendly_errors
+from arl.cli.errors import check_out_dir, friendly_errors
 from arl.config import conf_dir
 
 
@@ -21,6 +22,7 @@ def _app(cfg: DictConfig) -> None:
 
 
 def main() -> None:
+    check_out_dir(sys.argv[1:])
     _app()
 
 

@@ -30,7 +30,17 @@ def sample_key(episode: int, frame: int, prefix: str = "") -> str:
     return f"{prefix}e{episode:06d}_f{frame:06d}"
 
 
+_META_SET, _ACTION_SET, _AFFORDANCE_SET = set(META_KEYS), set(ACTION_KEYS), set(AFFORDANCE_KEYS)
+
+
 def missing_meta_keys(meta: dict) -> list[str]:
+    """Contract keys absent from a sample's meta.json (dotted for nested ones)."""
+    try:  # the loader's hot path: three set comparisons when nothing is missing
+        if (_META_SET <= meta.keys() and _ACTION_SET <= meta["action"].keys()
+                and _AFFORDANCE_SET <= meta["affordances"].keys()):
+            return []
+    except (AttributeError, KeyError):
+        pass
     missing = [k for k in META_KEYS if k not in meta]
     if "action" in meta:
         missing += [f"action.{k}" for k in ACTION_KEYS if k not in meta["action"]]

@@ -7,7 +7,6 @@ advance how many batches it will produce (DDP needs all ranks to step equally of
 
 from __future__ import annotations
 
-import json
 import math
 import random
 import warnings
@@ -17,6 +16,7 @@ from pathlib import Path
 from typing import Iterator
 
 import numpy as np
+import orjson
 import simplejpeg
 import torch
 import webdataset as wds
@@ -95,8 +95,8 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> d
         errors(f"{where} has no 'meta.json'")
         return None
     try:
-        meta = json.loads(bytes(raw["meta.json"]))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        meta = orjson.loads(raw["meta.json"])
+    except orjson.JSONDecodeError as exc:
         errors(f"{where}: 'meta.json' is not valid JSON ({exc})")
         return None
     missing = missing_meta_keys(meta)

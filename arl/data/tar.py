@@ -25,8 +25,8 @@ def _octal(field: bytes) -> int:
 
 
 def _checksum_ok(header: bytes) -> bool:
-    stored = _octal(header[148:156])
-    return stored == sum(header[:148]) + 8 * 32 + sum(header[156:])
+    # the checksum field itself counts as eight spaces
+    return _octal(header[148:156]) == sum(header) - sum(header[148:156]) + 8 * 32
 
 
 def read_shard_bytes(url: str) -> bytes:

@@ -1,0 +1,187 @@
+"""``arl data check``: every way a dataset folder can break the contract, one line each.
+
+Training reads shards lazily and would meet a bad sample hours into a run; checking a
+folder right after collection (or a copy) names all problems at once, per file.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+import simplejpeg
+
+from .format import (BINARY_AFFORDANCES, CAMERAS, COMMANDS, IMAGE_SIZE,
+                     DatasetError, read_manifest)
+from .scan import sample_meta, shard_samples
+from .writer import sha256_of
+
+_RANGES = {"action.steer": (-1.0, 1.0), "action.throttle": (0.0, 1.0), "action.brake": (0.0, 1.0),
+           "affordances.relative_angle": (-math.pi, math.pi), "speed": (0.0, math.inf)}
+
+
+@dataclass(frozen=True)
+class Problem:
+    file: str
+    problem: str
+
+    def __str__(self) -> str:
+        return f"{self.file}: {self.problem}"
+
+    @classmethod
+    def from_error(cls, exc: DatasetError) -> "Problem":
+        # DatasetError messages start with the path they are about
+        file, _, problem = str(exc).partition(": ")
+        return cls(file, problem)
+
+
+def _get(meta: dict, dotted: str):
+    for part in dotted.split("."):
+        meta = meta[part]
+    return meta
+
+
+def value_problems(meta: dict) -> list[str]:
+    """Contract values out of their range (keys are known to be present)."""
+    out = []
+    for key, (lo, hi) in _RANGES.items():
+        v = _get(meta, key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            out.append(f"{key} is {v!r}, not a number")
+        elif not lo <= v <= hi:
+            out.append(f"{key} = {v} is outside [{lo:g}, {hi:g}]")
+    for key in BINARY_AFFORDANCES:
+        v = meta["affordances"][key]
+        if v not in (0, 1):
+            out.append(f"affordances.{key} = {v!r} is not 0 or 1")
+    if meta["command"] not in COMMANDS:
+        out.append(f"command '{meta['command']}' is not one of {', '.join(COMMANDS)}")
+    return out
+
+
+def sensor_problems(raw: dict, sensors: list[str]) -> list[str]:
+    """Members the manifest's sensors promise, and camera images of the contract's size."""
+    out = []
+    for sensor in sensors:
+        if sensor not in CAMERAS:
+            if not any(ext.split(".")[0] == sensor for ext in raw if not ext.startswith("__")):
+                out.append(f"no member for sensor '{sensor}'")
+            continue
+        member = f"{sensor}.jpg"
+        if member not in raw:
+            out.append(f"no {member}")
+            continue
+        try:
+            shape = simplejpeg.decode_jpeg(raw[member]).shape
+        except ValueError as exc:
+            out.append(f"{member} is not a readable JPEG ({exc})")
+            continue
+        if shape[:2] != IMAGE_SIZE:
+            out.append(f"{member} is {shape[1]}x{shape[0]} pixels, not {IMAGE_SIZE[1]}x{IMAGE_SIZE[0]}")
+    return out
+
+
+class _Episodes:
+    """Where each episode's frames were seen: one shard, one run, increasing frames."""
+
+    def __init__(self):
+        self.shard_of: dict = {}
+        self.start_shard()
+
+    def start_shard(self) -> None:
+        self.last: tuple | None = None  # (episode, frame) of the previous sample in this shard
+        self.closed: set = set()  # episodes of this shard whose run of frames has ended
+        self.reported: set = set()  # one line per episode and shard is enough
+
+    def see(self, episode, frame, shard: str) -> str | None:
+        first = self.shard_of.setdefault(episode, shard)
+        prev, self.last = self.last, (episode, frame)
+        if prev is not None and prev[0] != episode:
+            self.closed.add(prev[0])
+        if first != shard:
+            problem = f"episode {episode} is split across shards (also in {first})"
+        elif episode in self.closed:
+            problem = f"episode {episode} is not contiguous (its frames are interleaved with others)"
+        elif prev is not None and prev[0] == episode and not frame > prev[1]:
+            problem = f"episode {episode}: frame {frame} follows frame {prev[1]} (not in time order)"
+        else:
+            return None
+        if episode in self.reported:
+            return None
+        self.reported.add(episode)
+        return problem
+
+
+def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episodes: _Episodes,
+                 problems: list[Problem]) -> tuple[int, set]:
+    """Problems of one shard; returns its frame count and episode numbers as read."""
+    name = str(path)
+    if sha256_of(path) != entry.get("sha256"):
+        problems.append(Problem(name, "sha256 differs from manifest.json (changed or damaged after writing)"))
+    frames, seen = 0, set()
+    episodes.start_shard()
+    try:
+        for raw in shard_samples(path):
+            frames += 1
+            key = raw["__key__"]
+            if key in keys:
+                problems.append(Problem(name, f"sample '{key}': key is not unique (also in {keys[key]})"))
+            keys.setdefault(key, name)
+            try:
+                meta = sample_meta(raw, path)
+            except DatasetError as exc:
+                problems.append(Problem.from_error(exc))
+                continue
+            where = f"sample '{key}': "
+            problems += [Problem(name, where + p) for p in value_problems(meta) + sensor_problems(raw, sensors)]
+            seen.add(meta["episode"])
+            order = episodes.see(meta["episode"], meta["frame"], name)
+            if order:
+                problems.append(Problem(name, where + order))
+    except DatasetError as exc:
+        problems.append(Problem.from_error(exc))
+    for what, read in (("frames", frames), ("episodes", len(seen))):
+        if read != entry.get(what):
+            problems.append(Problem(name, f"manifest.json says {entry.get(what)} {what}, the shard has {read}"))
+    return frames, seen
+
+
+def check_dataset(folder: str | Path) -> list[Problem]:
+    """All contract problems of a dataset folder; empty when it is clean."""
+    folder = Path(folder)
+    try:
+        manifest = read_manifest(folder)
+    except DatasetError as exc:
+        return [Problem.from_error(exc)]
+    listed = Counter(s["name"] for s in manifest["shards"])
+    problems = [Problem(str(folder / n), "listed more than once in manifest.json") for n, c in listed.items() if c > 1]
+    problems += [Problem(str(p), "shard is not listed in manifest.json")
+                 for p in sorted(folder.glob("*.tar")) if p.name not in listed]
+    keys: dict[str, str] = {}
+    episodes = _Episodes()
+    frames, all_episodes = 0, set()
+    for entry in manifest["shards"]:
+        n, seen = _check_shard(folder / entry["name"], entry, manifest.get("sensors", ["central"]),
+                               keys, episodes, problems)
+        frames += n
+        all_episodes |= seen
+    mpath = str(folder / "manifest.json")
+    if manifest["frames"] != frames:
+        problems.append(Problem(mpath, f"frames is {manifest['frames']}, the shards hold {frames}"))
+    if manifest.get("episodes") != len(all_episodes):
+        problems.append(Problem(mpath, f"episodes is {manifest.get('episodes')}, the shards hold {len(all_episodes)}"))
+    return problems
+
+
+def problem_lines(problems: list[Problem], per_file: int) -> list[str]:
+    """One line per problem, at most ``per_file`` per file and a count of the rest."""
+    shown: Counter = Counter()
+    lines = []
+    for p in problems:
+        shown[p.file] += 1
+        if shown[p.file] <= per_file:
+            lines.append(str(p))
+    lines += [f"{f}: ... and {n - per_file} more problems" for f, n in shown.items() if n > per_file]
+    return lines

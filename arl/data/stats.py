@@ -1,0 +1,115 @@
+"""``arl data stats``: how much data there is and how its labels are distributed.
+
+Hazards are rare and the heading angle is concentrated near 0; these numbers decide the
+class weights and whether a labelled subset is representative, so they are computed
+from the samples themselves (meta.json only, no image decoding), not from the manifest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .format import ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, read_manifest
+from .scan import dataset_samples
+from .writer import LabelStats
+
+
+@dataclass
+class DataStats:
+    fps: float
+    frames: int = 0
+    episodes: set = field(default_factory=set)
+    labels: LabelStats = field(default_factory=LabelStats)
+    by_command: dict = field(default_factory=lambda: {c: LabelStats() for c in COMMANDS})
+
+    @property
+    def hours(self) -> float:
+        return self.frames / self.fps / 3600.0
+
+    def positives(self) -> dict[str, tuple[int, float]]:
+        """(count, % of frames) per binary affordance."""
+        return {k: (self.labels.positives[k], 100.0 * self.labels.positives[k] / max(1, self.frames))
+                for k in BINARY_AFFORDANCES}
+
+
+def dataset_stats(folder: str | Path) -> DataStats:
+    manifest = read_manifest(folder)
+    stats = DataStats(fps=float(manifest.get("fps", 20.0)))
+    for _, _, meta in dataset_samples(Path(folder), manifest):
+        stats.frames += 1
+        stats.episodes.add(meta["episode"])
+        stats.labels.add(meta)
+        stats.by_command[meta["command"]].add(meta)
+    return stats
+
+
+def bin_labels() -> list[str]:
+    """Names of the angle histogram's bins, under- and overflow included."""
+    inner = [f"[{a:+.2f},{b:+.2f})" for a, b in zip(ANGLE_BINS, ANGLE_BINS[1:])]
+    return [f"< {ANGLE_BINS[0]:+.2f}", *inner, f">= {ANGLE_BINS[-1]:+.2f}"]
+
+
+def table(stats: DataStats) -> str:
+    lines = [f"frames    {stats.frames}", f"episodes  {len(stats.episodes)}",
+             f"hours     {stats.hours:.3f}  (at {stats.fps:g} fps)", "",
+             f"{'affordance':<20}{'positives':>10}{'%':>8}"]
+    lines += [f"{k:<20}{n:>10}{pct:>8.2f}" for k, (n, pct) in stats.positives().items()]
+    lines += ["", f"{'command':<20}{'frames':>10}{'%':>8}"]
+    for c in COMMANDS:
+        n = stats.labels.commands[c]
+        lines.append(f"{c:<20}{n:>10}{100.0 * n / max(1, stats.frames):>8.2f}")
+    lines += ["", "relative angle (rad), frames per command:",
+              f"{'bin':<18}" + "".join(f"{c:>10}" for c in COMMANDS)]
+    counts = np.stack([stats.by_command[c].angle_counts for c in COMMANDS], axis=1)
+    lines += [f"{name:<18}" + "".join(f"{n:>10}" for n in row) for name, row in zip(bin_labels(), counts)]
+    return "\n".join(lines)
+
+
+def plot(stats: DataStats, png: str | Path, title: str = "") -> None:
+    """The data-distribution figure: positives, commands, angle histogram per command."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
+
+    fig = plt.figure(figsize=(13, 7.5), layout="constrained")
+    grid = fig.add_gridspec(2, 4)
+    fig.suptitle(f"{title}  {stats.frames} frames, {len(stats.episodes)} episodes, {stats.hours:.3g} h".strip(),
+                 fontsize=13)
+    ax = fig.add_subplot(grid[0, :2])
+    pos = stats.positives()
+    bars = ax.bar(list(pos), [p for _, p in pos.values()], color="tab:red")
+    ax.bar_label(bars, [f"{n} ({p:.1f}%)" for n, p in pos.values()])
+    ax.set_ylabel("% of frames")
+    ax.set_title("positives per binary affordance")
+    ax.margins(y=0.2)
+    ax = fig.add_subplot(grid[0, 2:])
+    counts = [stats.labels.commands[c] for c in COMMANDS]
+    bars = ax.bar(COMMANDS, counts, color="tab:blue")
+    ax.bar_label(bars, [f"{n} ({100.0 * n / max(1, stats.frames):.1f}%)" for n in counts])
+    ax.set_ylabel("frames")
+    ax.set_title("high-level command")
+    ax.margins(y=0.2)
+    width = ANGLE_BINS[1] - ANGLE_BINS[0]
+    centres = np.array([ANGLE_BINS[0] - width / 2, *(np.array(ANGLE_BINS[:-1]) + width / 2),
+                        ANGLE_BINS[-1] + width / 2])
+    colours = ["0.6", *["tab:green"] * (len(ANGLE_BINS) - 1), "0.6"]
+    for i, c in enumerate(COMMANDS):
+        ax = fig.add_subplot(grid[1, i])
+        hist = stats.by_command[c].angle_counts
+        ax.bar(centres, hist, width=width * 0.9, color=colours)
+        ax.axvline(0.0, color="0.3", lw=0.8, ls="--")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        if not hist.sum():
+            ax.set_yticks([])
+            ax.text(0.5, 0.5, "no frames", transform=ax.transAxes, ha="center", color="0.4")
+        ax.set_title(f"relative angle, {c} ({hist.sum()} frames)", fontsize=10)
+        ax.set_xlabel("psi (rad); grey: beyond +-0.5")
+        ax.set_xlim(centres[0] - width, centres[-1] + width)
+        if i == 0:
+            ax.set_ylabel("frames")
+    fig.savefig(png, dpi=110)
+    plt.close(fig)

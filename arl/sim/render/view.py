@@ -1,0 +1,78 @@
+"""One forward camera: ground and sky by table look-up, then boxes, then rain.
+
+Order of work per frame: (1) rotate the fixed ground hit points into the town raster
+and gather codes, one fancy index into the weather's table gives ground and sky;
+(2) boxes within range are cast into the cylinder z-buffer and warped into the image;
+(3) a precomputed rain overlay is blended in. Ground never occludes a box (everything
+stands on the flat ground, the camera is above it), so no ground depth is needed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from arl.sim.render import rain
+from arl.sim.render.atmosphere import N_CODES, SKY_CODE, distance_bins, elevation_bins, ground_table
+from arl.sim.render.boxes import Boxes
+from arl.sim.render.camera import CameraRig, CameraSpec
+from arl.sim.render.columns import EMPTY, cast, pair_of
+from arl.sim.render.pixels import pack, unpack
+from arl.sim.render.surfaces import shade
+from arl.sim.render.town import PreparedTown, prepare
+from arl.sim.scene import FrameState, StaticScene
+from arl.sim.weather import get_weather
+
+
+class CameraView:
+    def __init__(self, spec: CameraSpec, object_range: float = 60.0, building_range: float = 150.0,
+                 oversample: float = 1.0, rain_seed: int = 0):
+        self.spec = spec
+        self.rig = CameraRig(spec, oversample)
+        self.object_range = object_range
+        self.building_range = building_range
+        self.rain_seed = rain_seed
+        self.town: PreparedTown | None = None
+        self._sky_idx = elevation_bins(self.rig.elevation) * N_CODES + SKY_CODE
+        self._ground_base = distance_bins(self.rig.ground_dist) * N_CODES
+        self._looks: dict[str, tuple] = {}
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return self.rig.shape
+
+    def setup(self, static: StaticScene) -> None:
+        self.town = prepare(static)
+        self._looks = {}  # tables depend on the town's palette
+
+    def _look(self, weather: str):
+        if weather not in self._looks:
+            w = get_weather(weather)
+            table = pack(ground_table(self.rig, w, self.town.palette))
+            streaks = (rain.overlays(self.spec.height, self.spec.width, w.rain, self.rain_seed)
+                       if w.rain > 0 else [])
+            self._looks[weather] = (w, table, streaks)
+        return self._looks[weather]
+
+    def boxes(self, frame: FrameState) -> Boxes:
+        return self.town.ego_boxes(frame, self.building_range, self.object_range)
+
+    def render(self, frame: FrameState, weather: str) -> np.ndarray:
+        if self.town is None:
+            raise RuntimeError("call setup(static) before render()")
+        w, table, streaks = self._look(weather)
+        rig = self.rig
+        idx = self._sky_idx.copy()
+        codes = self.town.ground.lookup(frame.ego, rig.ground_x, rig.ground_y)
+        idx[rig.ground_pix] = self._ground_base + codes
+        img = table[idx]  # packed RGBA: a 1-D gather is several times faster than [N, 3]
+
+        b = self.boxes(frame)
+        vbuf, pairs = cast(rig, b)
+        keys = vbuf[rig.warp]
+        pix = np.nonzero(keys != EMPTY)[0]
+        if pix.size:
+            img[pix] = shade(rig, pix, pair_of(keys[pix]), pairs, b, w, self.town.palette,
+                             float(frame.ego[2]))
+        if streaks:
+            rain.apply(img, streaks[rain.pick(frame.time_s, self.rain_seed)])
+        return unpack(img).reshape(self.shape)

@@ -1,0 +1,26 @@
+# arl-collect: drive ARL-Town and write a dataset folder (shards + manifest.json).
+# The run folder is the dataset folder: out_dir=DATA. Re-running the same command
+# resumes. On a cluster: -m part=0,1,2,3 parts=4 hydra/launcher=submitit_slurm, then
+# `arl data merge`.
+defaults:
+  - hydra: default
+  - _self_
+  - dataset: null
+
+task: collect
+town: town01
+traffic: regular          # empty | regular | dense
+weather: train            # train | new | all | a weather name | a list of names
+policy: expert            # expert | random
+episodes: 8
+frames_per_episode: 400   # at 20 fps; an episode that ends earlier (goal, collision) is shorter
+cameras: [central, left, right]
+episodes_per_shard: 1
+route_min_m: 300.0        # start and goal at least this far apart along the route
+jpeg_quality: 90
+workers: 2
+seed: 0
+part: 0                   # this job collects shards s with s % parts == part
+parts: 1
+progress: true
+out_dir: data/${town}_${policy}_${traffic}_s${seed}

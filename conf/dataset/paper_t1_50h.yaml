@@ -1,0 +1,10 @@
+# @package _global_
+# 50 h of expert driving in town01, training weathers balanced: the pre-training set of Table 1
+town: town01
+policy: expert
+episodes: 3600
+frames_per_episode: 1000
+weather: train
+cameras: [central, left, right]
+traffic: regular
+episodes_per_shard: 4

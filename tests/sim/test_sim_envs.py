@@ -1,0 +1,112 @@
+"""Gym envs: the checker passes, ids are registered, and a seed fixes an episode."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import arl  # noqa: F401  (registers the arl/* ids)
+from arl.registry import registry
+from arl.sim.envs import TownEnv
+from arl.sim.world import World
+
+
+def _has_cameras() -> bool:
+    try:
+        import arl.plugins.sensors.cameras  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+needs_cameras = pytest.mark.skipif(not _has_cameras(), reason="camera sensors not available")
+
+
+@pytest.fixture
+def central():
+    """The central camera by registry name, registered in-process until the package's
+    entry points are installed, and unregistered afterwards."""
+    from arl.plugins.sensors.cameras import Central
+
+    sensors = registry("sensors")
+    local = "central" not in sensors
+    if local:
+        sensors.register("central", Central)
+    yield "central"
+    if local:
+        sensors.unregister("central")
+
+
+def test_check_env_without_sensors():
+    env = TownEnv("town01", "regular", sensors=[])
+    check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    assert set(obs) == {"speed", "command"}
+    assert set(info["affordances"]) == {"pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"}
+    assert set(info["infractions"]) == {"collisions", "red_lights_crossed", "lights_passed"}
+    assert env.action_space.low.tolist() == [-1, 0, 0] and env.action_space.high.tolist() == [1, 1, 1]
+
+
+@needs_cameras
+def test_check_env_with_a_camera(central):
+    env = TownEnv("town02", "regular", sensors=[central])
+    check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=0)
+    assert obs["central"].shape == (88, 200, 3) and obs["central"].dtype == np.uint8
+
+
+def test_registered_ids():
+    for town in ("Town01", "Town02"):
+        env = gym.make(f"arl/{town}-v0", traffic="empty", sensors=[])
+        obs, info = env.reset(seed=1)
+        assert info["town"] == town.lower()
+        obs, r, term, trunc, info = env.step(np.array([0.0, 0.5, 0.0], np.float32))
+        assert obs["speed"][0] > 0
+        env.close()
+
+
+def test_episode_ends_on_collision_and_on_goal():
+    env = TownEnv("town01", "empty", sensors=[], route_min_m=60.0)
+    env.reset(seed=2)
+    for _ in range(3000):
+        _, _, term, trunc, info = env.step(env.expert_action())
+        if term or trunc:
+            break
+    assert term and info["labels"]["route_completed"]
+    env.reset(seed=2)
+    for _ in range(3000):  # full throttle, wheel hard over: it leaves the road and hits something
+        _, _, term, trunc, info = env.step(np.array([1.0, 1.0, 0.0], np.float32))
+        if term or trunc:
+            break
+    assert term and (info["labels"]["collision"] or info["labels"]["distance_from_route"] > 30)
+
+
+def _trajectory(seed: int, frames: int = 300):
+    w = World("town01", "dense")
+    w.reset(seed)
+    out = []
+    for k in range(frames):
+        labels = w.step(w.expert_action() if k % 50 < 40 else w.random_action())
+        f = w.frame_state()
+        out.append((f.ego.copy(), f.vehicles.copy(), f.pedestrians.copy(), f.light_state.copy(),
+                    tuple(v for k_, v in labels.items() if k_ != "collision_kinds")))
+    return out
+
+
+def test_same_seed_same_trajectory():
+    a, b, c = _trajectory(5), _trajectory(5), _trajectory(6)
+    for fa, fb in zip(a, b):
+        for xa, xb in zip(fa[:4], fb[:4]):
+            assert np.array_equal(xa, xb)
+        assert fa[4] == fb[4]
+    assert not np.array_equal(a[-1][0], c[-1][0])
+
+
+@needs_cameras
+def test_same_seed_same_images(central):
+    def images(seed):
+        env = TownEnv("town02", "regular", sensors=[central])
+        env.reset(seed=seed)
+        return [env.step(env.expert_action())[0]["central"] for _ in range(10)]
+    for x, y in zip(images(3), images(3)):
+        assert np.array_equal(x, y)

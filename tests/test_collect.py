@@ -1,0 +1,116 @@
+"""arl-collect: deterministic, resumable, never a half-written shard under a final name."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from arl.data.datamodule import ShardDataModule
+from arl.data.format import read_manifest
+
+from conftest import run_cli
+
+SMALL = ["episodes=3", "frames_per_episode=12", "cameras=[central]", "progress=false", "traffic=regular"]
+
+
+def collect(out, *overrides, check=True):
+    return run_cli("arl-collect", f"out_dir={out}", *SMALL, *overrides, check=check)
+
+
+def shard_bytes(folder):
+    return {p.name: p.read_bytes() for p in sorted(folder.glob("*.tar"))}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("collect") / "ref"
+    collect(out, "workers=1")
+    return out
+
+
+def test_writes_the_contract_folder(reference):
+    manifest = read_manifest(reference)
+    assert manifest["frames"] == sum(s["frames"] for s in manifest["shards"]) > 0
+    assert manifest["episodes"] == 3 and len(manifest["shards"]) == 3
+    assert manifest["sensors"] == ["central"] and manifest["fps"] == 20
+    assert set(manifest["labels"]["positives"]) == {"pedestrian_hazard", "vehicle_hazard", "red_light"}
+    assert manifest["config"]["policy"] == "expert"
+    dm = ShardDataModule(str(reference), batch_size=4, num_workers=0, pairs=True, offset=2)
+    dm.setup()
+    batch = next(iter(dm.train_dataloader()))
+    assert batch["t"]["image"].shape == (4, 3, 88, 200)
+
+
+def test_same_bytes_whatever_the_worker_count(reference, tmp_path):
+    out = tmp_path / "two"
+    collect(out, "workers=2")
+    assert shard_bytes(out) == shard_bytes(reference)
+    assert json.loads((out / "manifest.json").read_text())["shards"] == read_manifest(reference)["shards"]
+
+
+def test_killed_run_resumes_to_the_same_bytes(reference, tmp_path):
+    out = tmp_path / "killed"
+    cmd = ["arl-collect", f"out_dir={out}", *SMALL, "workers=1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (out / "shard-000000.tar").exists():
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (out / "manifest.json").exists()
+    finals = {p.name for p in out.glob("*.tar")}
+    assert "shard-000000.tar" in finals and len(finals) < 3
+    collect(out, "workers=1")
+    assert not list(out.glob(".*.tmp"))
+    assert shard_bytes(out) == shard_bytes(reference)
+
+
+def test_rerun_keeps_complete_shards(reference, tmp_path):
+    out = tmp_path / "again"
+    collect(out, "workers=1")
+    first = {p.name: p.stat().st_mtime_ns for p in out.glob("*.tar")}
+    (out / "manifest.json").unlink()
+    (out / ".shard-000002.tar.tmp").write_bytes(b"partial")
+    proc = collect(out, "workers=1")
+    assert "already complete" in proc.stderr + proc.stdout
+    assert {p.name: p.stat().st_mtime_ns for p in out.glob("*.tar")} == first
+    assert not (out / ".shard-000002.tar.tmp").exists() and (out / "manifest.json").exists()
+
+
+def test_other_config_into_the_same_folder_is_refused(reference, tmp_path):
+    out = tmp_path / "mixed"
+    collect(out, "workers=1", "episodes=1")
+    proc = collect(out, "workers=1", "episodes=1", "seed=5", check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines()[-1] == f"error: {out}: was collected with seed=0, not 5; use another out_dir, or the same config to resume"
+
+
+def test_unwritable_folder_is_one_line(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    proc = collect(blocker / "data", "episodes=1", check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == f"error: out_dir={blocker / 'data'}: {blocker} is not a folder"
+
+
+@pytest.mark.parametrize("override,needle", [("weather=foggy", "unknown weather 'foggy'"),
+                                             ("policy=drunk", "policy: 'drunk' is not one of expert, random"),
+                                             ("cameras=[left]", "central camera is required"),
+                                             ("episods=3", "episods")])
+def test_bad_config(tmp_path, override, needle):
+    proc = collect(tmp_path / "x", override, check=False)
+    assert proc.returncode != 0 and needle in proc.stderr
+
+
+def test_parts_on_the_joblib_launcher(reference, tmp_path):
+    """A cluster run is a multirun over parts; each part is a complete dataset folder."""
+    out = tmp_path / "parts"
+    run_cli("arl-collect", "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "part=0,1", "parts=2",
+            f"out_dir={out}", *SMALL, "workers=1")
+    parts = sorted(p for p in out.iterdir() if (p / "manifest.json").exists())
+    assert len(parts) == 2
+    names = {name: data for p in parts for name, data in shard_bytes(p).items()}
+    assert names == shard_bytes(reference)  # together, exactly the single-run shards
