@@ -131,9 +131,12 @@ class Registry:
 
 
 def _summary(obj: Any) -> str:
-    doc = getattr(obj, "__doc__", None) or ""
     if isinstance(obj, str):
         return obj
+    described = getattr(obj, "description", None)
+    if isinstance(described, str) and described:
+        return described
+    doc = getattr(obj, "__doc__", None) or ""
     first = doc.strip().splitlines()[0] if doc.strip() else ""
     return first
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 
 from arl.cli.errors import friendly_errors
 
@@ -30,9 +31,12 @@ def _bench(args) -> None:
     elif args.what == "train":
         from arl.bench.train import run
         rows = run(encoders=tuple(args.encoders), steps=args.steps, repeats=args.repeats)
+    elif args.what == "sim":
+        from arl.bench.sim import run
+        rows = run(repeats=args.repeats)
     else:
-        from arl.sim.bench import run_all
-        rows = run_all(repeats=args.repeats)
+        from arl.bench.collect import run
+        rows = run(repeats=args.repeats)
     for row in rows:
         print(json.dumps(row), flush=True)
 
@@ -53,7 +57,7 @@ def _data_check(args) -> None:
     for line in problem_lines(problems, args.max_per_file):
         print(line)
     if problems:
-        print(f"{len(problems)} problems", file=sys.stderr)
+        print(f"problems: {len(problems)}", file=sys.stderr)
         raise SystemExit(1)
     m = read_manifest(args.data)
     print(f"{len(m['shards'])} shards, {m['frames']} frames: ok")
@@ -89,10 +93,19 @@ def _data_merge(args) -> None:
 def _data_import_carla(args) -> None:
     from arl.data.carla_import import import_carla
 
-    m, skipped = import_carla(args.src, args.out, town=args.town, weather=args.weather, traffic=args.traffic,
-                              fps=args.fps, episodes_per_shard=args.episodes_per_shard, skip_bad=args.skip_bad)
+    with warnings.catch_warnings():  # a skipped frame is one line, not a source location
+        warnings.showwarning = lambda message, *_: print(f"warning: {message}", file=sys.stderr)
+        m, skipped = import_carla(args.src, args.out, town=args.town, weather=args.weather, traffic=args.traffic,
+                                  fps=args.fps, episodes_per_shard=args.episodes_per_shard, skip_bad=args.skip_bad)
     print(f"wrote {m['frames']} frames of {m['episodes']} episodes in {len(m['shards'])} shards to {args.out}"
           + (f" ({skipped} bad frames skipped)" if skipped else ""))
+
+
+def _attention(args) -> None:
+    from arl.probe.attention import sheet
+
+    out = sheet(args.encoders, args.data, args.out, frames=args.frames, stage=args.stage, labels=args.labels)
+    print(f"wrote {out}")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -104,12 +117,21 @@ def parser() -> argparse.ArgumentParser:
     pl.set_defaults(func=_plugins)
 
     bench = sub.add_parser("bench", help="benchmarks; print one JSON object per line")
-    bench.add_argument("what", choices=["loader", "train", "sim"])
+    bench.add_argument("what", choices=["loader", "train", "sim", "collect"])
     bench.add_argument("--data", help="loader: a dataset folder (default: synthetic shards)")
     bench.add_argument("--encoders", nargs="+", default=["tiny", "resnet34"])
     bench.add_argument("--steps", type=int, default=30)
     bench.add_argument("--repeats", type=int, default=5)
     bench.set_defaults(func=_bench)
+
+    att = sub.add_parser("attention", help="attention maps of encoders on dataset frames (the paper's Fig. 4)")
+    att.add_argument("--encoders", nargs="+", required=True, help="RUN/encoder.pt files of arl-train")
+    att.add_argument("--data", required=True, help="a dataset folder to take frames from")
+    att.add_argument("--out", default="attention.png")
+    att.add_argument("--frames", type=int, default=6)
+    att.add_argument("--stage", default="layer3", help="encoder stage (the paper: ResNet's third)")
+    att.add_argument("--labels", nargs="+", help="row names (default: the encoders' pre-training)")
+    att.set_defaults(func=_attention)
 
     data = sub.add_parser("data", help="dataset tools")
     dsub = data.add_subparsers(dest="data_command", required=True)

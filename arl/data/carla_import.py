@@ -27,7 +27,7 @@ MEASUREMENT_KEYS = ("steer", "throttle", "brake", "directions", "forward_speed",
 CARLA_SIZE = (800, 600)  # width, height of the original camera
 CROP_ROWS = (65, 460)
 _EPISODE = re.compile(r"episode_(\d+)$")
-_MEASUREMENT = re.compile(r"measurements_(\d+)\.json$")
+_FRAME_FILE = re.compile(r"(?:measurements_|rgb_central)(\d+)\.(?:json|png)$")
 
 
 def camera_image(path: Path) -> np.ndarray:
@@ -51,6 +51,8 @@ def frame_meta(path: Path, episode: int, frame: int, fps: float, scene: dict) ->
     """The contract's meta.json from one measurements file; errors name file and key."""
     try:
         m = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: measurement file is missing") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise DatasetError(f"{path}: not valid JSON ({exc})") from None
     if not isinstance(m, dict):
@@ -85,16 +87,17 @@ def episode_folders(src: Path) -> list[tuple[int, Path]]:
     return found
 
 
-def measurement_files(folder: Path) -> list[tuple[int, Path]]:
-    return sorted((int(m.group(1)), p) for p in folder.iterdir() if (m := _MEASUREMENT.match(p.name)))
+def frame_numbers(folder: Path) -> list[int]:
+    """Frames with a measurements file or a central image (so that either one missing is named)."""
+    return sorted({int(m.group(1)) for p in folder.iterdir() if (m := _FRAME_FILE.match(p.name))})
 
 
 def cameras_of(src_episodes: list[tuple[int, Path]]) -> list[str]:
     """The cameras recorded: those with an image for the first frame of the first episode."""
     for _, folder in src_episodes:
-        files = measurement_files(folder)
-        if files:
-            frame = files[0][0]
+        frames = frame_numbers(folder)
+        if frames:
+            frame = frames[0]
             return [c for c in CAMERAS if (folder / f"rgb_{c}{frame:06d}.png").exists()] or ["central"]
     raise DatasetError(f"{src_episodes[0][1].parent}: no measurements_NNNNNN.json in any episode folder")
 
@@ -103,9 +106,9 @@ def read_episode(index: int, folder: Path, cameras: list[str], fps: float, scene
                  errors: ErrorCounter) -> list[dict]:
     """The episode's frames in time order; a bad frame raises or is skipped by ``errors``."""
     frames = []
-    for frame, path in measurement_files(folder):
+    for frame in frame_numbers(folder):
         try:
-            meta = frame_meta(path, index, frame, fps, scene)
+            meta = frame_meta(folder / f"measurements_{frame:06d}.json", index, frame, fps, scene)
             images = {c: camera_image(folder / f"rgb_{c}{frame:06d}.png") for c in cameras}
         except DatasetError as exc:
             errors(str(exc))
@@ -131,7 +134,8 @@ def import_carla(src: str | Path, out: str | Path, *, town: str = "unknown", wea
 
     def groups() -> Iterator[list[list[dict]]]:
         for i in range(0, len(found), episodes_per_shard):
-            eps = [read_episode(n, folder, cameras, fps, scene, errors) for n, folder in found[i:i + episodes_per_shard]]
+            eps = [read_episode(n, folder, cameras, fps, scene, errors)
+                   for n, folder in found[i:i + episodes_per_shard]]
             eps = [e for e in eps if e]
             if eps:
                 yield eps

@@ -19,7 +19,8 @@ from .scan import sample_meta, shard_samples
 from .writer import sha256_of
 
 _RANGES = {"action.steer": (-1.0, 1.0), "action.throttle": (0.0, 1.0), "action.brake": (0.0, 1.0),
-           "affordances.relative_angle": (-math.pi, math.pi), "speed": (0.0, math.inf)}
+           "affordances.relative_angle": (-math.pi, math.pi), "speed": (0.0, math.inf),
+           "time_s": (0.0, math.inf)}
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,10 @@ def _get(meta: dict, dotted: str):
     return meta
 
 
+def _is_index(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+
 def value_problems(meta: dict) -> list[str]:
     """Contract values out of their range (keys are known to be present)."""
     out = []
@@ -52,6 +57,11 @@ def value_problems(meta: dict) -> list[str]:
             out.append(f"{key} is {v!r}, not a number")
         elif not lo <= v <= hi:
             out.append(f"{key} = {v} is outside [{lo:g}, {hi:g}]")
+    for key in ("episode", "frame"):
+        if not _is_index(meta[key]):
+            out.append(f"{key} is {meta[key]!r}, not an integer >= 0")
+    if not isinstance(meta["collision"], bool):
+        out.append(f"collision is {meta['collision']!r}, not true or false")
     for key in BINARY_AFFORDANCES:
         v = meta["affordances"][key]
         if v not in (0, 1):
@@ -115,8 +125,8 @@ class _Episodes:
 
 
 def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episodes: _Episodes,
-                 problems: list[Problem]) -> tuple[int, set]:
-    """Problems of one shard; returns its frame count and episode numbers as read."""
+                 problems: list[Problem]) -> tuple[int, set] | None:
+    """Problems of one shard; its frame count and episode numbers, None if unreadable."""
     name = str(path)
     if sha256_of(path) != entry.get("sha256"):
         problems.append(Problem(name, "sha256 differs from manifest.json (changed or damaged after writing)"))
@@ -136,12 +146,14 @@ def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episod
                 continue
             where = f"sample '{key}': "
             problems += [Problem(name, where + p) for p in value_problems(meta) + sensor_problems(raw, sensors)]
-            seen.add(meta["episode"])
-            order = episodes.see(meta["episode"], meta["frame"], name)
-            if order:
-                problems.append(Problem(name, where + order))
-    except DatasetError as exc:
+            if _is_index(meta["episode"]) and _is_index(meta["frame"]):
+                seen.add(meta["episode"])
+                order = episodes.see(meta["episode"], meta["frame"], name)
+                if order:
+                    problems.append(Problem(name, where + order))
+    except DatasetError as exc:  # counts of a damaged tar would only repeat the news
         problems.append(Problem.from_error(exc))
+        return None
     for what, read in (("frames", frames), ("episodes", len(seen))):
         if read != entry.get(what):
             problems.append(Problem(name, f"manifest.json says {entry.get(what)} {what}, the shard has {read}"))
@@ -156,22 +168,24 @@ def check_dataset(folder: str | Path) -> list[Problem]:
     except DatasetError as exc:
         return [Problem.from_error(exc)]
     listed = Counter(s["name"] for s in manifest["shards"])
-    problems = [Problem(str(folder / n), "listed more than once in manifest.json") for n, c in listed.items() if c > 1]
+    problems = [Problem(str(folder / n), "listed more than once in manifest.json")
+                for n, c in listed.items() if c > 1]
     problems += [Problem(str(p), "shard is not listed in manifest.json")
                  for p in sorted(folder.glob("*.tar")) if p.name not in listed]
     keys: dict[str, str] = {}
     episodes = _Episodes()
-    frames, all_episodes = 0, set()
-    for entry in manifest["shards"]:
-        n, seen = _check_shard(folder / entry["name"], entry, manifest.get("sensors", ["central"]),
-                               keys, episodes, problems)
-        frames += n
-        all_episodes |= seen
+    read = [_check_shard(folder / entry["name"], entry, manifest.get("sensors", ["central"]),
+                         keys, episodes, problems) for entry in manifest["shards"]]
+    if None in read:
+        return problems
+    frames = sum(n for n, _ in read)
+    all_episodes = set().union(*(seen for _, seen in read))
     mpath = str(folder / "manifest.json")
     if manifest["frames"] != frames:
         problems.append(Problem(mpath, f"frames is {manifest['frames']}, the shards hold {frames}"))
     if manifest.get("episodes") != len(all_episodes):
-        problems.append(Problem(mpath, f"episodes is {manifest.get('episodes')}, the shards hold {len(all_episodes)}"))
+        problems.append(Problem(mpath, f"episodes is {manifest.get('episodes')}, "
+                                       f"the shards hold {len(all_episodes)}"))
     return problems
 
 

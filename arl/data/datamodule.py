@@ -80,7 +80,7 @@ class ShardDataModule(L.LightningDataModule):
             return torch.distributed.get_rank(), torch.distributed.get_world_size()
         return 0, 1
 
-    def stream(self, folder: str, shuffle: bool) -> ShardStream:
+    def stream(self, folder: str, shuffle: bool, drop_last: bool = True) -> ShardStream:
         manifest = read_manifest(folder)
         urls, shards = shard_urls(Path(folder), manifest)
         counts = [self.spec.samples_in(s) for s in shards]
@@ -88,7 +88,7 @@ class ShardDataModule(L.LightningDataModule):
         slots = world * max(1, self.num_workers)
         stream = ShardStream(urls, counts, self.spec, batch_size=self.batch_size, rank=rank,
                              world_size=world, num_workers=self.num_workers, seed=self.seed,
-                             shuffle=shuffle)
+                             shuffle=shuffle, drop_last=drop_last)
         if stream.epoch_batches() == 0:
             raise DatasetError(
                 f"{folder}: {sum(counts)} samples in {len(urls)} shards give no full batch of "

@@ -87,5 +87,5 @@ def merge_datasets(parts: list[str | Path], out: str | Path, copy: bool = False)
             shards.append({**s, "name": name})
     config = {"merged_from": [{"path": str(p.resolve()), "config": m.get("config", {})}
                               for p, m in zip(parts, manifests)]}
-    return write_manifest(out, shards, fps=first.get("fps", 20.0), sensors=first.get("sensors", ["central"]), config=config,
-                          episodes=len(episode_part))
+    return write_manifest(out, shards, fps=first.get("fps", 20.0), sensors=first.get("sensors", ["central"]),
+                          config=config, episodes=len(episode_part))

@@ -126,7 +126,7 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> d
             "frame": meta["frame"], "images": images, "speed": float(meta["speed"]),
             "command": _COMMAND_INDEX[meta["command"]],
             "action": (float(a["steer"]), float(a["throttle"]), float(a["brake"])),
-            "affordances": meta["affordances"]}
+            "affordances": meta["affordances"], "meta": meta}
 
 
 def pair_frames(frames: Iterator[dict], offset: int) -> Iterator[tuple[dict, dict]]:
@@ -153,8 +153,9 @@ def view(fr: dict, cam: str) -> dict:
     if yaw:
         steer = max(-1.0, min(1.0, steer - math.copysign(steer_correction(fr["speed"], abs(yaw)), yaw)))
         psi += math.radians(yaw)
-    return {"key": fr["key"], "image": fr["images"][cam], "speed": fr["speed"],
-            "command": fr["command"], "action": (steer, throttle, brake), "relative_angle": psi}
+    return {"key": fr["key"], "url": fr["url"], "image": fr["images"][cam], "speed": fr["speed"],
+            "command": fr["command"], "action": (steer, throttle, brake), "relative_angle": psi,
+            "meta": fr["meta"] if not yaw else {**fr["meta"], "affordances": {**fr["affordances"], "relative_angle": psi}}}
 
 
 class ShardStream(torch.utils.data.IterableDataset):
@@ -162,8 +163,9 @@ class ShardStream(torch.utils.data.IterableDataset):
 
     def __init__(self, urls: list[str], counts: list[int], spec: StreamSpec, *, batch_size: int,
                  rank: int = 0, world_size: int = 1, num_workers: int = 0, seed: int = 0,
-                 shuffle: bool = True):
+                 shuffle: bool = True, drop_last: bool = True):
         self.urls, self.spec, self.seed, self.shuffle = urls, spec, seed, shuffle
+        self.drop_last = drop_last
         self.batch_size = batch_size
         self.rank, self.world_size, self.num_workers = rank, world_size, max(1, num_workers)
         self.slots = assign_shards(counts, world_size * self.num_workers)
@@ -175,9 +177,11 @@ class ShardStream(torch.utils.data.IterableDataset):
         return self.slots[rank * self.num_workers + worker]
 
     def batches_of(self, rank: int) -> list[int]:
-        """Full batches each worker of ``rank`` yields (partial ones are dropped)."""
-        return [sum(self.counts[i] for i in self.slot_shards(rank, w)) // self.batch_size
-                for w in range(self.num_workers)]
+        """Batches each worker of ``rank`` yields (a last partial one only without drop_last)."""
+        per_worker = [sum(self.counts[i] for i in self.slot_shards(rank, w)) for w in range(self.num_workers)]
+        if self.drop_last:
+            return [n // self.batch_size for n in per_worker]
+        return [-(-n // self.batch_size) for n in per_worker]
 
     def epoch_batches(self) -> int:
         """Batches per epoch on every rank: the least any rank can make."""
@@ -194,7 +198,7 @@ class ShardStream(torch.utils.data.IterableDataset):
         if self.shuffle and self.spec.shuffle_buffer > 1:
             buf = self.spec.shuffle_buffer
             stages.append(wds.shuffle(buf, initial=buf, rng=rng))
-        stages.append(wds.batched(self.batch_size, collation_fn=collate, partial=False))
+        stages.append(wds.batched(self.batch_size, collation_fn=collate, partial=not self.drop_last))
         return iter(wds.DataPipeline(*stages))
 
     def _items(self, shards: list[int]):
@@ -215,7 +219,8 @@ class ShardStream(torch.utils.data.IterableDataset):
 def collate_views(views: list[dict]) -> dict[str, torch.Tensor]:
     """Images stay uint8; HWC stacked and viewed as NCHW is already channels-last."""
     images = torch.from_numpy(np.stack([v["image"] for v in views])).permute(0, 3, 1, 2)
-    return {"image": images, "key": [v["key"] for v in views],
+    return {"image": images, "key": [v["key"] for v in views], "meta": [v["meta"] for v in views],
+            "url": [v["url"] for v in views],
             "speed": torch.tensor([v["speed"] for v in views], dtype=torch.float32),
             "command": torch.tensor([v["command"] for v in views], dtype=torch.long),
             "action": torch.tensor([v["action"] for v in views], dtype=torch.float32),

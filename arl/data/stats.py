@@ -54,7 +54,7 @@ def bin_labels() -> list[str]:
 
 def table(stats: DataStats) -> str:
     lines = [f"frames    {stats.frames}", f"episodes  {len(stats.episodes)}",
-             f"hours     {stats.hours:.3f}  (at {stats.fps:g} fps)", "",
+             f"hours     {stats.hours:.4g}  (at {stats.fps:g} fps)", "",
              f"{'affordance':<20}{'positives':>10}{'%':>8}"]
     lines += [f"{k:<20}{n:>10}{pct:>8.2f}" for k, (n, pct) in stats.positives().items()]
     lines += ["", f"{'command':<20}{'frames':>10}{'%':>8}"]

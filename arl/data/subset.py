@@ -4,13 +4,14 @@ The paper's 1% and 10% labelled sets were drawn so that the relative heading ang
 roughly Gaussian around 0: a uniform draw would be dominated by straight driving (and
 skewed by the town's turns), and the probe would learn little about larger angles.
 Clips (windows of consecutive frames) rather than single frames keep the subset usable
-for objectives that need (t, t+k) pairs. Each window is weighted by the mean, over its
-frames, of target density / data density of the angle, and windows are drawn without
-replacement with those weights (Efraimidis-Spirakis keys), from a seeded RNG.
+for objectives that need (t, t+k) pairs. Windows are visited in a seeded, weighted
+random order (favouring angles the data has fewer of than the target) and taken while
+they fill the target histogram rather than overfill it; see ``choose``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,48 +30,59 @@ class Window:
 
 
 def windows_of(folder: Path, manifest: dict, length: int) -> list[Window]:
-    """Consecutive frames of one episode cut into windows of ``length`` (the last shorter)."""
-    out: list[Window] = []
-    run: list[tuple[str, float]] = []
-    current = None
-
-    def close():
-        for i in range(0, len(run), length):
-            part = run[i:i + length]
-            out.append(Window(current[0], [k for k, _ in part], np.array([a for _, a in part])))
-        run.clear()
-
+    """Runs of consecutive frames of one episode, cut into windows of ``length`` frames
+    (a run's last window is shorter); a window never spans a gap in frame numbers."""
+    runs: list[tuple[str, list]] = []
+    last = None
     for shard, raw, meta in dataset_samples(folder, manifest):
-        episode = (shard["name"], meta["episode"])
-        if episode != current:
-            close()
-            current = episode
-        run.append((raw["__key__"], float(meta["affordances"]["relative_angle"])))
-    close()
-    return out
+        here = (shard["name"], meta["episode"], meta["frame"])
+        if last is None or here[:2] != last[:2] or here[2] != last[2] + 1:
+            runs.append((shard["name"], []))
+        runs[-1][1].append((raw["__key__"], float(meta["affordances"]["relative_angle"])))
+        last = here
+    return [Window(name, [k for k, _ in run[i:i + length]], np.array([a for _, a in run[i:i + length]]))
+            for name, run in runs for i in range(0, len(run), length)]
 
 
-def window_weights(windows: list[Window], sigma: float, bins: int = 30) -> np.ndarray:
-    """Mean importance ratio N(psi; 0, sigma) / p_data(psi) over each window's frames."""
+def gaussian_mass(edges: np.ndarray, sigma: float) -> np.ndarray:
+    """The target's share of each bin, renormalised to the bins (the data's range)."""
+    cdf = np.array([0.5 * (1.0 + math.erf(e / (sigma * math.sqrt(2.0)))) for e in edges])
+    mass = np.diff(cdf)
+    return mass / mass.sum()
+
+
+def choose(windows: list[Window], target_frames: int, sigma: float, seed: int, bins: int = 30) -> list[Window]:
+    """Windows for ``target_frames`` frames whose angle histogram follows N(0, sigma).
+
+    Candidates come in a weighted random order (Efraimidis-Spirakis keys, weight = the
+    window's mean ratio of target to data density); a candidate is taken while at
+    least half of its frames fall in bins still short of the target histogram. Should
+    that leave the subset short (the data lacks some angles), the order fills it up.
+    """
     angles = np.concatenate([w.angles for w in windows])
-    density, edges = np.histogram(angles, bins=bins, density=True)
-    idx = np.clip(np.searchsorted(edges, angles, side="right") - 1, 0, bins - 1)
-    ratios = np.exp(-0.5 * (angles / sigma) ** 2) / density[idx]  # a frame's own bin is never empty
-    ends = np.cumsum([len(w.keys) for w in windows])[:-1]
-    return np.array([r.mean() for r in np.split(ratios, ends)])
-
-
-def choose(windows: list[Window], target_frames: int, sigma: float, seed: int) -> list[Window]:
-    """Weighted draw without replacement until ``target_frames`` frames are taken."""
-    w = window_weights(windows, sigma)
-    keys = np.log(np.random.default_rng(seed).random(len(windows))) / w
-    picked, frames = [], 0
-    for i in np.argsort(-keys, kind="stable"):
-        if frames >= target_frames:
-            break
-        picked.append(windows[i])
-        frames += len(windows[i].keys)
-    return picked
+    edges = np.histogram_bin_edges(angles, bins)
+    lengths = np.array([len(w.keys) for w in windows])
+    counts = np.zeros((len(windows), bins))
+    np.add.at(counts, (np.repeat(np.arange(len(windows)), lengths),
+                       np.clip(np.searchsorted(edges, angles, side="right") - 1, 0, bins - 1)), 1)
+    data = counts.sum(axis=0) / len(angles)
+    target = gaussian_mass(edges, sigma)
+    ratio = np.divide(target, data, out=np.zeros(bins), where=data > 0)
+    weights = np.maximum(counts @ ratio / lengths, 1e-300)
+    keys = np.log(np.random.default_rng(seed).random(len(windows))) / weights
+    order = np.argsort(-keys, kind="stable")
+    need = target * target_frames
+    have = np.zeros(bins)
+    picked: dict[int, None] = {}  # ordered set
+    for strict in (True, False):
+        for i in order:
+            if have.sum() >= target_frames:
+                break
+            over = np.maximum(0, have + counts[i] - need).sum() - np.maximum(0, have - need).sum()
+            if i not in picked and (not strict or over <= lengths[i] / 2):
+                picked[i] = None
+                have += counts[i]
+    return [windows[i] for i in picked]
 
 
 def _write(src: Path, out: Path, manifest: dict, picked: list[Window]) -> tuple[list[dict], int]:

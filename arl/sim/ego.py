@@ -145,8 +145,26 @@ class Expert:
     for red (and stoppable yellow) lights, busy junctions, and vehicles or walkers on
     its path. It returns the contract action, like any other agent."""
 
-    def __init__(self, target_speed: float = TARGET_SPEED, turn_speed: float = 4.5, decel: float = 2.5):
+    def __init__(self, target_speed: float = TARGET_SPEED, turn_speed: float = 4.5, decel: float = 2.5,
+                 wander_m: float = 0.35, wander_tau_s: float = 3.0, dt: float = 0.05):
         self.target_speed, self.turn_speed, self.decel = target_speed, turn_speed, decel
+        # The expert aims at a point that drifts slowly across its lane (an Ornstein-Uhlenbeck
+        # offset, std ``wander_m``), as a human or CARLA's autopilot does: a perfectly
+        # centred car would have psi = 0 on every straight, leaving nothing to learn
+        # about the heading there. Its recorded action is the one it executes.
+        self.wander_m, self.wander_tau_s, self.dt = wander_m, wander_tau_s, dt
+        self.offset, self.rng = 0.0, np.random.default_rng(0)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        self.offset = float(rng.normal(0.0, self.wander_m)) if self.wander_m > 0 else 0.0
+
+    def _wander(self) -> float:
+        if self.wander_m <= 0:
+            return 0.0
+        a = self.dt / self.wander_tau_s
+        self.offset += -a * self.offset + self.wander_m * math.sqrt(2 * a) * float(self.rng.normal())
+        return max(-2 * self.wander_m, min(2 * self.wander_m, self.offset))
 
     def act(self, w) -> np.ndarray:
         from arl.sim.scene import GREEN, YELLOW
@@ -154,8 +172,9 @@ class Expert:
         car, rm, route = w.car, w.rm, w.route
         p, k = w.route_pos, w.route_i
         v = car.v
-        tx, ty, _ = route.point(p + min(7.0, max(3.5, 2.5 + 0.6 * v)))
-        steer = pure_pursuit_steer(car, tx, ty)
+        tx, ty, tyaw = route.point(p + min(7.0, max(3.5, 2.5 + 0.6 * v)))
+        off = self._wander()
+        steer = pure_pursuit_steer(car, tx - off * math.sin(tyaw), ty + off * math.cos(tyaw))
 
         lanes = route.lanes
         ahead = [int(lanes[j]) for j in range(k, min(k + 3, len(lanes)))]

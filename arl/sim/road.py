@@ -29,6 +29,12 @@ PASS_HALF = 2.0
 SIDEWALK_OFFSET = 5.0  # pedestrians' path, from the road centreline
 SIDEWALK_HALF = 1.5  # sidewalk from 3.5 m to 6.5 m off the centreline
 STOP_BACK = 4.5  # stop line, metres before the end of an approach lane
+# Signal heads stand at the near-right corner of the junction, LIGHT_AHEAD_M past the
+# stop line and LIGHT_HEAD_M high: a car waiting at the line still has the head ~22 deg
+# off its axis and inside the camera's view, so the red-light label (10 m, 50 deg ahead)
+# is never set on frames where the light cannot be seen.
+LIGHT_HEAD_M = 3.0
+LIGHT_AHEAD_M = 5.0
 CROSSWALK_SIGMA = 2.0  # crosswalk centre, metres from the junction box edge
 
 DIRS = np.array([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)])  # E N W S
@@ -398,8 +404,8 @@ def build(spec: TownSpec) -> RoadMap:
             appr_order.append(order)
             lane_approach[li] = a_id
             kv = DIRS[k]
-            pos = node_pos[n] + kv * (half[n] + STOP_BACK) + _left(kv) * 4.7
-            poles.append((pos[0], pos[1], math.atan2(kv[1], kv[0]), 5.0))
+            pos = node_pos[n] + kv * (half[n] + STOP_BACK - LIGHT_AHEAD_M) + _left(kv) * 4.7
+            poles.append((pos[0], pos[1], math.atan2(kv[1], kv[0]), LIGHT_HEAD_M))
         junction_size[n] = len(ar)
     for i in np.nonzero(is_conn)[0]:
         frm = keys[i][0]

@@ -66,7 +66,7 @@ class World:
         self.lights = Lights(self.rm, *light_timing)
         self.traffic = Traffic(self.rm, nv if vehicles is None else vehicles)
         self.peds = Pedestrians(self.rm, nw if walkers is None else walkers, jaywalk_rate)
-        self.expert = Expert()
+        self.expert = Expert(dt=dt)
         self.solid = solid_raster(self.rm)
         self.lane_light = np.where(self.rm.is_connector, -1, self.rm.lane_approach)
         self.n_nodes = len(self.rm.node_pos)
@@ -98,6 +98,7 @@ class World:
         x, y, yaw = rm.paths.pose1(lane, s0)
         self.car = EgoCar(x, y, yaw, 0.0)
         self.random_policy = RandomPolicy(np.random.default_rng(rng.integers(2**63)), self.dt)
+        self.expert.reset(np.random.default_rng(rng.integers(2**63)))
         self.traffic.reset(rng, (x, y))
         self._movers = np.zeros((3, self.traffic.n + 1))  # x, y, v of NPCs and ego, for walkers
         self.peds.reset(rng)

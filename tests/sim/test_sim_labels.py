@@ -69,13 +69,13 @@ def test_red_light_only_for_the_ego_approach(rm01):
     a = 0
     lane = int(rm.approach_lane[a])
     other = int(np.nonzero((rm.approach_junction == rm.approach_junction[a]) & (np.arange(len(rm.approach_lane)) != a))[0][0])
-    ego = rm.paths.pose1(lane, rm.stop_s(lane) - 6.0)
+    ego = rm.paths.pose1(lane, rm.stop_s(lane) - 1.0)  # waiting at the line; the head is ~6 m ahead
     state = np.full(len(rm.approach_lane), GREEN, np.int8)
     state[other] = RED  # the crossing approach is red, ours green
     assert L.red_light(ego, lane, lane_light, rm.light_poles, state) == 0
     state[a] = RED
     assert L.red_light(ego, lane, lane_light, rm.light_poles, state) == 1
-    far = rm.paths.pose1(lane, rm.stop_s(lane) - 15.0)
+    far = rm.paths.pose1(lane, rm.stop_s(lane) - 7.0)
     assert L.red_light(far, lane, lane_light, rm.light_poles, state) == 0  # > 10 m
     turned = (ego[0], ego[1], ego[2] + math.radians(70))  # light no longer within 50 deg
     assert L.red_light(turned, lane, lane_light, rm.light_poles, state) == 0

@@ -176,7 +176,8 @@ def shade(rig: CameraRig, pix: np.ndarray, p: np.ndarray, pairs: Pairs, b: Boxes
         sel = np.nonzero(low[p])[0]
         q = p[sel]
         kl, rl = k[sel], near[q]
-        rho = np.where(kl * rl > zt[q], zt[q] / kl, np.where(kl * rl < zb[q], zb[q] / kl, rl))
+        with np.errstate(divide="ignore", invalid="ignore"):  # the unused branch may divide by 0
+            rho = np.where(kl * rl > zt[q], zt[q] / kl, np.where(kl * rl < zb[q], zb[q] / kl, rl))
         level[sel] = (kl * rho - zb[q]) * scale[q]
     level = clamp(level.astype(np.intp), 0, LEVELS - 1)
     slot = _STRIPS[(strip * LEVELS)[p] + level].astype(np.intp)

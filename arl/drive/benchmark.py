@@ -1,0 +1,151 @@
+"""The NoCrash-style benchmark: fixed routes x repetitions, episodes in worker processes.
+
+Episode seeds come from (seed, route, repetition) alone, so results do not depend on the
+number of workers or the order episodes finish in. The weather does not enter the seed:
+it changes only what cameras see, so the train and new weather sets face the same
+traffic, and an agent that ignores the cameras scores the same under both. Weathers
+cycle over the routes (route i, repetition r gets weather (i + r) mod the set's size).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from arl.config import ConfigError
+from arl.drive.episode import Episode, make_env, run_episode
+from arl.drive.routes import town_routes
+from arl.sim.scene import NEW_WEATHERS, TRAIN_WEATHERS, WEATHERS
+
+WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS}
+TRAFFIC = ("empty", "regular", "dense")
+
+
+@dataclass
+class Task:
+    """What to drive: one town, traffic and weather set; the agent as a config dict."""
+
+    agent: dict
+    town: str = "town01"
+    traffic: str = "dense"
+    weather: str = "train"
+    routes: list[int] = field(default_factory=lambda: list(range(25)))
+    repetitions: int = 1
+    seed: int = 0
+    video_dir: str | None = None
+
+    def weathers(self) -> tuple[str, ...]:
+        if self.weather in WEATHER_SETS:
+            return WEATHER_SETS[self.weather]
+        if self.weather in WEATHERS:
+            return (self.weather,)
+        raise ConfigError(f"weather: '{self.weather}' is not train, new or one of {', '.join(WEATHERS)}")
+
+    def episodes(self) -> list[tuple[int, int, str, int]]:
+        """(route, repetition, weather, seed) of every episode."""
+        ws = self.weathers()
+        return [(r, k, ws[(r + k) % len(ws)], episode_seed(self.seed, r, k))
+                for k in range(self.repetitions) for r in self.routes]
+
+
+def episode_seed(seed: int, route: int, repetition: int) -> int:
+    return int(np.random.SeedSequence([seed, route, repetition]).generate_state(1)[0] % 2**31)
+
+
+def check_town(town: str) -> None:
+    from arl.registry import PluginError, registry
+
+    try:
+        registry("towns").get(town)
+    except PluginError:
+        raise ConfigError(f"town: '{town}' does not exist; towns: {', '.join(registry('towns').names())}") from None
+
+
+# ---- one worker process: envs and agents are built once and kept
+
+_ENVS: dict = {}
+_AGENTS: dict = {}
+
+
+def _worker_state(task: Task):
+    from arl.drive.agent import build_agent
+
+    akey = repr(task.agent)
+    if akey not in _AGENTS:
+        _AGENTS[akey] = build_agent(task.agent)
+    agent = _AGENTS[akey]
+    sensors = list(agent.sensors)
+    if task.video_dir is not None:
+        sensors += [s for s in ("central", "bev") if s not in sensors]
+    ekey = (task.town, task.traffic, tuple(sensors))
+    if ekey not in _ENVS:
+        _ENVS[ekey] = make_env(task.town, task.traffic, sensors)
+    return _ENVS[ekey], agent
+
+
+def drive_one(job: tuple[Task, tuple]) -> Episode:
+    task, (route, repetition, weather, seed) = job
+    env, agent = _worker_state(task)
+    recorder = None
+    if task.video_dir is not None:
+        from arl.drive.video import Recorder
+
+        recorder = Recorder(agent)
+    ep = run_episode(env, agent, task.town, task.traffic, route, town_routes(task.town)[route], weather, seed,
+                     repetition, recorder)
+    if recorder is not None:
+        recorder.save(f"{task.video_dir}/{task.town}_{task.traffic}_{weather}_r{route:02d}_k{repetition}_{ep.outcome}")
+    return ep
+
+
+def _one_thread() -> None:
+    import torch
+
+    torch.set_num_threads(1)  # one core per worker: the workers are the parallelism
+
+
+def check_task(task: Task) -> None:
+    check_town(task.town)
+    if task.traffic not in TRAFFIC:
+        raise ConfigError(f"traffic: '{task.traffic}' is not one of {', '.join(TRAFFIC)}")
+    if task.repetitions < 1:
+        raise ConfigError(f"repetitions: must be at least 1, not {task.repetitions}")
+    task.weathers()
+
+
+def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> list[list[Episode]]:
+    """The episodes of each task (sorted by repetition, route), all run in one pool.
+
+    Dense traffic goes first: its episodes are the slowest, and starting them early keeps
+    every worker busy until the end."""
+    from tqdm import tqdm
+
+    if workers < 1:
+        raise ConfigError(f"workers: must be at least 1, not {workers}")
+    for task in tasks:
+        check_task(task)
+        _worker_state(task)  # a bad agent config or checkpoint fails here, once
+    cost = {"dense": 0, "regular": 1, "empty": 2}
+    jobs = sorted(((i, (t, e)) for i, t in enumerate(tasks) for e in t.episodes()),
+                  key=lambda j: cost[j[1][0].traffic])
+    bar = tqdm(total=len(jobs), unit="episode", desc="drive", disable=not progress, smoothing=0.05)
+    results: list[list[Episode]] = [[] for _ in tasks]
+    try:
+        if workers == 1:
+            for i, job in jobs:
+                results[i].append(drive_one(job))
+                bar.update()
+        else:
+            with mp.get_context("spawn").Pool(min(workers, len(jobs)), initializer=_one_thread) as pool:
+                for i, ep in pool.imap_unordered(_indexed, jobs):
+                    results[i].append(ep)
+                    bar.update()
+    finally:
+        bar.close()
+    return [sorted(r, key=lambda e: (e.repetition, e.route)) for r in results]
+
+
+def _indexed(job: tuple[int, tuple]) -> tuple[int, Episode]:
+    return job[0], drive_one(job[1])

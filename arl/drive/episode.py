@@ -1,0 +1,88 @@
+"""One benchmark episode: an agent drives one fixed route until it succeeds or fails.
+
+An episode fails on the first collision, on being more than 30 m off its route, or on
+running out of time (0.8 s per metre of route); it succeeds when the goal is reached.
+Red lights crossed are counted, not fatal. Everything about an episode follows from
+(town, traffic, route, weather, seed), so workers can run episodes in any order.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+OUTCOMES = ("success", "collision_vehicle", "collision_pedestrian", "collision_static", "timeout", "off_route")
+OFF_ROUTE_M = 30.0
+TIMEOUT_S_PER_M = 0.8
+
+
+@dataclass
+class Episode:
+    """One row of episodes.csv."""
+
+    town: str
+    traffic: str
+    route: int
+    weather: str
+    seed: int
+    repetition: int
+    outcome: str
+    collisions_vehicle: int
+    collisions_pedestrian: int
+    collisions_static: int
+    red_lights_crossed: int
+    lights_passed: int
+    route_length_m: float
+    completion: float  # % of the route driven
+    time_s: float
+    steps: int
+    wall_s: float
+
+    def row(self) -> dict:
+        return asdict(self)
+
+
+def make_env(town: str, traffic: str, sensors=()):
+    from arl.sim.envs import TownEnv
+
+    return TownEnv(town=town, traffic=traffic, sensors=list(sensors), terminate_on_collision=True,
+                   timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M)
+
+
+def outcome_of(labels: dict, truncated: bool) -> str:
+    if labels["collision"]:
+        return f"collision_{labels['collision_kinds'][0]}"
+    if labels["distance_from_route"] > OFF_ROUTE_M:
+        return "off_route"
+    if labels["route_completed"]:
+        return "success"
+    assert truncated, "an episode ended without a reason"
+    return "timeout"
+
+
+def drive(env, agent, route: tuple, weather: str, seed: int, on_frame=None) -> tuple[str, dict, int]:
+    """Run one episode; ``on_frame(obs, info, action)`` sees every frame (videos).
+    Returns the outcome, the last info and the number of steps."""
+    obs, info = env.reset(seed=seed, options={"route": route[:3], "weather": weather})
+    agent.reset()
+    steps = 0
+    while True:
+        action = agent.act(obs, info)
+        if on_frame is not None:
+            on_frame(obs, info, action)
+        obs, _, terminated, truncated, info = env.step(action)
+        steps += 1
+        if terminated or truncated:
+            return outcome_of(info["labels"], truncated and not terminated), info, steps
+
+
+def run_episode(env, agent, town: str, traffic: str, index: int, route: tuple, weather: str, seed: int,
+                repetition: int, on_frame=None) -> Episode:
+    t0 = time.perf_counter()
+    outcome, info, steps = drive(env, agent, route, weather, seed, on_frame)
+    inf, labels = info["infractions"], info["labels"]
+    c = inf["collisions"]
+    return Episode(town, traffic, index, weather, seed, repetition, outcome, c["vehicle"], c["pedestrian"],
+                   c["static"], inf["red_lights_crossed"], inf["lights_passed"], round(env.world.route.length, 1),
+                   round(100 * labels["route_progress"], 2), round(labels["time_s"], 2), steps,
+                   round(time.perf_counter() - t0, 3))

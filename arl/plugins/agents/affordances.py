@@ -1,0 +1,46 @@
+"""The paper's driver: affordances (predicted, or ground truth) into the PID controller."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from arl.config import ConfigError
+from arl.drive.controller import AffordanceController
+
+SOURCES = ("ground_truth", "model")
+
+
+class AffordanceAgent:
+    """``affordances``: ``ground_truth`` reads info["affordances"] (no camera needed);
+    ``model`` predicts them from the central camera with the arl-probe run ``model_ckpt``.
+    The remaining parameters are the controller's (see AffordanceController)."""
+
+    def __init__(self, affordances: str = "ground_truth", model_ckpt: str | None = None,
+                 lateral: dict | None = None, longitudinal: dict | None = None, **controller):
+        if affordances not in SOURCES:
+            raise ConfigError(f"affordances: '{affordances}' is not one of {', '.join(SOURCES)}")
+        self.model = None
+        if affordances == "model":
+            if not model_ckpt:
+                raise ConfigError("model_ckpt: affordances=model needs an arl-probe run folder")
+            from arl.probe.model import AffordanceModel
+
+            self.model = AffordanceModel.load(model_ckpt)
+        self.sensors = ["central"] if self.model is not None else []
+        self.controller = AffordanceController(lateral or {"kp": 1.0, "ki": 0.0, "kd": 0.0},
+                                               longitudinal or {"kp": 1.0, "ki": 0.0, "kd": 0.0}, **controller)
+        self.last_affordances: dict | None = None
+
+    def reset(self) -> None:
+        self.controller.reset()
+
+    def affordances(self, obs: dict, info: dict) -> dict:
+        if self.model is None:
+            return info["affordances"]
+        out = self.model.predict(obs["central"][None], np.asarray(obs["speed"], np.float32).reshape(1),
+                                 np.array([obs["command"]]))
+        return {k: v[0].item() for k, v in out.items()}
+
+    def act(self, obs: dict, info: dict) -> np.ndarray:
+        self.last_affordances = self.affordances(obs, info)
+        return self.controller.act(self.last_affordances, float(np.asarray(obs["speed"]).reshape(-1)[0]))

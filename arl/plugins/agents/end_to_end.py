@@ -1,0 +1,70 @@
+"""The CILRS-style baseline: a behaviour-cloning network drives the car directly."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from arl.config import ConfigError
+
+
+def load_driving_objective(run_dir: str | Path):
+    """The trained objective of an ``arl-train objective=bc`` run, in eval mode.
+
+    Only an objective with an ``action_head`` can drive; anything else is refused with
+    one line naming what the checkpoint holds."""
+    from arl.config import build_plugin
+
+    from arl.probe.model import SPEC
+
+    path = Path(run_dir)
+    ckpt_path = path if path.is_file() else path / "checkpoints" / "last.ckpt"
+    if path.is_dir() and (path / SPEC).exists():
+        raise ConfigError(f"model_ckpt: {path} is an arl-probe run (an affordance model); agent=end_to_end "
+                          f"expects an arl-train objective=bc run (use agent=affordances affordances=model)")
+    if not ckpt_path.exists():
+        raise ConfigError(f"model_ckpt: {ckpt_path} does not exist (expected an arl-train run folder "
+                          f"with checkpoints/last.ckpt)")
+    try:
+        ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # any unpickling failure: not a checkpoint we wrote
+        raise ConfigError(f"model_ckpt: {ckpt_path} is not a Lightning checkpoint ({type(exc).__name__})") from None
+    cfg = ckpt.get("arl_config") if isinstance(ckpt, dict) else None
+    if not cfg or "objective" not in cfg or "encoder" not in cfg:
+        raise ConfigError(f"model_ckpt: {ckpt_path} has no arl_config (not written by arl-train); "
+                          f"expected an arl-train objective=bc checkpoint")
+    name = cfg["objective"].get("name")
+    encoder = build_plugin("encoders", cfg["encoder"])
+    objective = build_plugin("objectives", cfg["objective"], encoder)
+    if not hasattr(objective, "action_head"):
+        raise ConfigError(f"model_ckpt: {ckpt_path} is an arl-train objective={name} checkpoint, which predicts "
+                          f"no actions; expected objective=bc (behaviour cloning)")
+    objective.load_state_dict(ckpt["state_dict"])
+    return objective.eval()
+
+
+class EndToEndAgent:
+    """Central camera, speed and command in, (steer, throttle, brake) out."""
+
+    sensors = ["central"]
+
+    def __init__(self, model_ckpt: str | None = None, threads: int = 1):
+        if not model_ckpt:
+            raise ConfigError("model_ckpt: agent=end_to_end needs an arl-train objective=bc run folder")
+        torch.set_num_threads(threads)
+        self.objective = load_driving_objective(model_ckpt)
+        self.last_affordances = None
+
+    def reset(self) -> None:
+        pass
+
+    @torch.no_grad()
+    def act(self, obs: dict, info: dict) -> np.ndarray:
+        image = torch.from_numpy(np.ascontiguousarray(obs["central"])).permute(2, 0, 1)[None]
+        speed = torch.as_tensor(np.asarray(obs["speed"], np.float32).reshape(1))
+        command = torch.tensor([int(obs["command"])])
+        obj = self.objective
+        action = obj.action_head(obj.encoder(image, speed, command))[0].numpy()
+        return np.clip(action, [-1, 0, 0], [1, 1, 1]).astype(np.float32)

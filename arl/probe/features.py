@@ -1,0 +1,70 @@
+"""Frozen-encoder features, computed once per (encoder weights, dataset) and cached.
+
+A linear probe trains for 20k iterations over a few tens of thousands of frames; with
+the features cached it needs seconds, and every seed and every affordance reuses them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import time
+from pathlib import Path
+
+import torch
+from tqdm import tqdm
+
+from arl.data.datamodule import ShardDataModule
+from arl.nn.load import file_digest
+from arl.probe.labels import labels_of_batch
+
+log = logging.getLogger("arl.probe")
+CACHE_VERSION = 1
+
+
+def cache_key(encoder_ckpt: str | Path, data: str | Path) -> str:
+    parts = [f"v{CACHE_VERSION}", file_digest(encoder_ckpt), file_digest(Path(data) / "manifest.json")]
+    return hashlib.sha256("|".join(parts).encode()).hexdigest()[:32]
+
+
+@torch.no_grad()
+def extract(encoder, data: str, affordances, batch_size: int = 256, num_workers: int = 0,
+            device: str = "cpu", progress: bool = True) -> dict:
+    """z of every central-camera frame of ``data`` (file order), with its labels and keys."""
+    dm = ShardDataModule(str(data), batch_size=batch_size, num_workers=num_workers, shuffle_buffer=0)
+    dm.setup()
+    stream = dm.stream(str(data), shuffle=False, drop_last=False)
+    encoder = encoder.to(device).eval()
+    feats, keys, labels = [], [], {a.name: [] for a in affordances}
+    t0, n = time.perf_counter(), 0
+    loader = torch.utils.data.DataLoader(stream, batch_size=None, num_workers=num_workers)
+    for batch in tqdm(loader, total=stream.epoch_batches(), desc=f"features {Path(data).name}",
+                      disable=not progress, unit="batch"):
+        z = encoder(batch["image"].to(device), batch["speed"].to(device), batch["command"].to(device))
+        feats.append(z.float().cpu())
+        keys += batch["key"]
+        for name, t in labels_of_batch(affordances, batch["meta"], batch["key"], batch["url"]).items():
+            labels[name].append(t)
+        n += len(z)
+    seconds = time.perf_counter() - t0
+    log.info("features of %d frames of %s in %.1f s (%.0f images/s)", n, data, seconds, n / max(seconds, 1e-9))
+    return {"z": torch.cat(feats), "keys": keys, "labels": {k: torch.cat(v) for k, v in labels.items()},
+            "images_per_s": n / max(seconds, 1e-9)}
+
+
+def cached_features(encoder, encoder_ckpt: str, data: str, affordances, cache_dir: str | None, **kw) -> dict:
+    """``extract`` through the cache; labels of affordances not in the cache are added."""
+    if not cache_dir:
+        return extract(encoder, data, affordances, **kw)
+    path = Path(cache_dir).expanduser() / f"{cache_key(encoder_ckpt, data)}.pt"
+    if path.exists():
+        cached = torch.load(path, weights_only=True)
+        if all(a.name in cached["labels"] for a in affordances):
+            log.info("features of %s from the cache %s", data, path)
+            return cached
+    result = extract(encoder, data, affordances, **kw)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(result, tmp)
+    tmp.replace(path)
+    return result

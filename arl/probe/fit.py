@@ -1,0 +1,153 @@
+"""Training the affordance heads: linear probes on cached features, or fine-tuning."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import logging
+from pathlib import Path
+
+import lightning as L
+import torch
+from tqdm import tqdm
+
+from arl.probe.labels import labels_of_batch
+
+log = logging.getLogger("arl.probe")
+
+
+def total_loss(affordances, outputs: dict, labels: dict, stats: dict) -> tuple[torch.Tensor, dict]:
+    parts = {a.name: a.loss(outputs[a.name], labels[a.name], stats[a.name]) for a in affordances}
+    return sum(a.loss_weight * parts[a.name] for a in affordances), parts
+
+
+def fit_statistics(affordances, labels: dict) -> dict:
+    return {a.name: a.fit_statistics(labels[a.name]) for a in affordances}
+
+
+@contextlib.contextmanager
+def one_thread():
+    """Small matrix ops lose far more to thread hand-offs than they gain: on a busy
+    2-core machine a linear probe ran 12x slower with two threads than with one."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+class FusedLinear(torch.nn.Module):
+    """All linear heads as one matrix product during training, split per affordance."""
+
+    def __init__(self, heads: torch.nn.ModuleDict):
+        super().__init__()
+        self.names = list(heads)
+        self.sizes = [heads[n].out_features for n in self.names]
+        self.linear = torch.nn.Linear(heads[self.names[0]].in_features, sum(self.sizes))
+        with torch.no_grad():
+            self.linear.weight.copy_(torch.cat([heads[n].weight for n in self.names]))
+            self.linear.bias.copy_(torch.cat([heads[n].bias for n in self.names]))
+
+    def forward(self, z):
+        return dict(zip(self.names, self.linear(z).split(self.sizes, 1)))
+
+    @torch.no_grad()
+    def copy_to(self, heads: torch.nn.ModuleDict) -> None:
+        for name, w, b in zip(self.names, self.linear.weight.split(self.sizes), self.linear.bias.split(self.sizes)):
+            heads[name].weight.copy_(w)
+            heads[name].bias.copy_(b)
+
+
+def fit_linear(model, train: dict, *, steps: int, batch_size: int, lr: float, lr_milestones, lr_gamma: float,
+               seed: int, log_path: Path | None = None, progress: bool = True) -> dict:
+    """Adam on the heads over epochs of shuffled cached features (the encoder stays frozen)."""
+    with one_thread():
+        return _fit_linear(model, train, steps, batch_size, lr, lr_milestones, lr_gamma, seed, log_path, progress)
+
+
+def _fit_linear(model, train, steps, batch_size, lr, lr_milestones, lr_gamma, seed, log_path, progress):
+    z, labels = train["z"], train["labels"]
+    stats = fit_statistics(model.affordances, labels)
+    heads = FusedLinear(model.heads).train()
+    opt = torch.optim.Adam(heads.parameters(), lr=lr)
+    sched = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=list(lr_milestones), gamma=lr_gamma)
+    g = torch.Generator().manual_seed(seed)
+    n = len(z)
+    order, pos = torch.randperm(n, generator=g), 0
+    rows = []
+    for step in tqdm(range(steps), desc="linear probe", disable=not progress, mininterval=1.0):
+        if pos + batch_size > n:
+            order, pos = torch.randperm(n, generator=g), 0
+        idx = order[pos:pos + batch_size]
+        pos += batch_size
+        loss, parts = total_loss(model.affordances, heads(z[idx]), {k: v[idx] for k, v in labels.items()}, stats)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        sched.step()
+        if step % 100 == 0 or step == steps - 1:
+            rows.append({"step": step, "loss": float(loss.detach()),
+                         **{f"loss/{k}": float(v.detach()) for k, v in parts.items()}})
+    heads.copy_to(model.heads)
+    if log_path is not None:
+        _write_rows(log_path, rows)
+    return stats
+
+
+def _write_rows(path: Path, rows: list[dict]) -> None:
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+class FineTuner(L.LightningModule):
+    """Encoder and 3-layer heads trained together on the labelled frames.
+
+    Batch norm: with ``freeze_bn`` the encoder's batch-norm layers keep the running
+    statistics they came with (and stay in eval mode); otherwise they are trained like
+    every other layer and their statistics follow the labelled data.
+    """
+
+    def __init__(self, model, stats: dict, lr: float, lr_milestones, lr_gamma: float, freeze_bn: bool):
+        super().__init__()
+        self.model, self.stats = model, stats
+        self.lr, self.lr_milestones, self.lr_gamma, self.freeze_bn = lr, list(lr_milestones), lr_gamma, freeze_bn
+
+    def on_train_epoch_start(self):
+        if self.freeze_bn:
+            for m in self.model.encoder.modules():
+                if isinstance(m, torch.nn.modules.batchnorm._BatchNorm):
+                    m.eval()
+
+    def training_step(self, batch, batch_idx):
+        out = self.model(batch["image"], batch["speed"], batch["command"])
+        labels = {k: v.to(self.device) for k, v in
+                  labels_of_batch(self.model.affordances, batch["meta"], batch["key"], batch["url"]).items()}
+        stats = {k: {s: t.to(self.device) for s, t in v.items()} for k, v in self.stats.items()}
+        loss, parts = total_loss(self.model.affordances, out, labels, stats)
+        self.log("train/loss", loss.detach(), prog_bar=True, batch_size=len(batch["key"]))
+        for name, value in parts.items():
+            self.log(f"train/{name}", value.detach(), batch_size=len(batch["key"]))
+        return loss
+
+    def configure_optimizers(self):
+        opt = torch.optim.Adam(self.model.parameters(), lr=self.lr)
+        sched = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=self.lr_milestones, gamma=self.lr_gamma)
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
+
+
+@torch.no_grad()
+def predict_stream(model, loader, device: str = "cpu") -> tuple[dict, dict, list]:
+    """Model outputs and labels over a loader of frames (fine-tuned models see images)."""
+    model.to(device).eval()
+    outs, labels, keys = {a.name: [] for a in model.affordances}, {a.name: [] for a in model.affordances}, []
+    for batch in loader:
+        o = model(batch["image"].to(device), batch["speed"].to(device), batch["command"].to(device))
+        lab = labels_of_batch(model.affordances, batch["meta"], batch["key"], batch["url"])
+        for a in model.affordances:
+            outs[a.name].append(o[a.name].cpu())
+            labels[a.name].append(lab[a.name])
+        keys += batch["key"]
+    return ({k: torch.cat(v) for k, v in outs.items()}, {k: torch.cat(v) for k, v in labels.items()}, keys)

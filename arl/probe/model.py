@@ -1,0 +1,78 @@
+"""The affordance model: an encoder with one head per affordance, saved as one unit.
+
+``arl-probe`` writes it (``affordance_model.pt`` + ``affordance_model.yaml``) and the
+driving agent loads it, so a probe run folder is everything a driver needs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+from torch import nn
+
+from arl.config import ConfigError, build_plugin
+from arl.data.format import COMMANDS
+from arl.registry import registry
+
+WEIGHTS, SPEC = "affordance_model.pt", "affordance_model.yaml"
+
+
+def affordances_by_name(names) -> list:
+    return [registry("affordances").get(n) for n in names]
+
+
+class AffordanceModel(nn.Module):
+    """Encoder -> z -> one head per affordance (linear probe or the fine-tuning MLP)."""
+
+    def __init__(self, encoder: nn.Module, encoder_spec: dict, affordances: list, mode: str):
+        super().__init__()
+        if mode not in ("linear", "finetune"):
+            raise ConfigError(f"mode: '{mode}' is not one of linear, finetune")
+        self.encoder, self.encoder_spec, self.mode = encoder, dict(encoder_spec), mode
+        self.affordances = list(affordances)
+        self.heads = nn.ModuleDict({a.name: a.head(encoder.out_dim, mode) for a in self.affordances})
+
+    def forward_features(self, z: torch.Tensor) -> dict[str, torch.Tensor]:
+        return {name: head(z) for name, head in self.heads.items()}
+
+    def forward(self, image, speed, command) -> dict[str, torch.Tensor]:
+        return self.forward_features(self.encoder(image, speed, command))
+
+    @torch.no_grad()
+    def predict(self, images: np.ndarray, speed: np.ndarray, command: np.ndarray) -> dict[str, np.ndarray]:
+        """Camera images uint8 [B, 88, 200, 3] RGB, speed m/s, command index -> per affordance
+        0/1 (binary) or the value (regression)."""
+        self.eval()
+        device = next(self.parameters()).device
+        image = torch.from_numpy(np.ascontiguousarray(images)).to(device).permute(0, 3, 1, 2)
+        out = self(image, torch.as_tensor(speed, dtype=torch.float32, device=device),
+                   torch.as_tensor(command, dtype=torch.long, device=device))
+        return {a.name: a.predict(out[a.name]).cpu().numpy() for a in self.affordances}
+
+    def save(self, run_dir: Path) -> None:
+        run_dir = Path(run_dir)
+        state = {k: v.detach().cpu().contiguous() for k, v in self.state_dict().items()}
+        tmp = run_dir / f".{WEIGHTS}.tmp"
+        torch.save(state, tmp)
+        tmp.replace(run_dir / WEIGHTS)
+        spec = {"encoder": self.encoder_spec, "affordances": [a.name for a in self.affordances],
+                "mode": self.mode, "commands": list(COMMANDS)}
+        (run_dir / SPEC).write_text(yaml.safe_dump(spec, sort_keys=False))
+
+    @classmethod
+    def load(cls, run_dir: str | Path, map_location: str = "cpu") -> "AffordanceModel":
+        run_dir = Path(run_dir)
+        spec_path, weights = run_dir / SPEC, run_dir / WEIGHTS
+        if not spec_path.exists() or not weights.exists():
+            raise ConfigError(f"{run_dir}: not an arl-probe run (no {SPEC} and {WEIGHTS} in it)")
+        spec = yaml.safe_load(spec_path.read_text())
+        model = cls(build_plugin("encoders", spec["encoder"]), spec["encoder"],
+                    affordances_by_name(spec["affordances"]), spec["mode"])
+        try:
+            model.load_state_dict(torch.load(weights, map_location=map_location, weights_only=True))
+        except Exception as exc:
+            raise ConfigError(f"{weights}: does not fit the model that {spec_path} describes ({exc})") from None
+        return model.eval()

@@ -1,0 +1,127 @@
+"""arl-probe: affordances from a frozen (linear) or fine-tuned pre-trained encoder.
+
+Writes the contract's ``metrics.json`` and ``predictions.csv``, the affordance model
+(for the driving agent), ``probe.json`` (what was probed: the row of the report) and
+the composed config.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import logging
+import math
+from pathlib import Path
+
+import lightning as L
+import torch
+import yaml
+from omegaconf import DictConfig, OmegaConf
+
+from arl.config import ConfigError, check_keys, to_kwargs
+from arl.data.datamodule import ShardDataModule
+from arl.data.format import read_manifest
+from arl.nn.load import encoder_spec, load_encoder
+from arl.probe.features import cached_features
+from arl.probe.fit import FineTuner, fit_linear, fit_statistics, predict_stream
+from arl.probe.labels import read_labels
+from arl.probe.model import AffordanceModel, affordances_by_name
+
+log = logging.getLogger("arl.probe")
+
+TOP_LEVEL = {"task", "seed", "out_dir", "encoder_ckpt", "mode", "affordances", "data", "steps", "batch_size",
+             "lr", "lr_milestones", "lr_gamma", "freeze_bn", "feature_cache", "label", "progress",
+             "trainer", "logger", "callbacks", "experiment", "debug"}
+DATA_KEYS = {"train", "test", "num_workers", "shuffle_buffer", "on_error"}
+
+
+def describe_encoder(encoder_ckpt: str | Path) -> dict:
+    """What pre-trained the encoder, from its run folder: the row name in the report."""
+    run = Path(encoder_ckpt).parent
+    info = {"encoder": encoder_spec(encoder_ckpt)["name"], "objective": "unknown", "policy": None}
+    cfg_path = run / "config.yaml"
+    if cfg_path.exists():
+        cfg = yaml.safe_load(cfg_path.read_text()) or {}
+        info["objective"] = (cfg.get("objective") or {}).get("name", "unknown")
+        train = (cfg.get("data") or {}).get("train")
+        if info["objective"] not in ("none", "imagenet") and train and Path(train, "manifest.json").exists():
+            info["policy"] = read_manifest(train).get("config", {}).get("policy")
+    info["label"] = info["objective"] + (" random" if info["policy"] == "random" else "")
+    return info
+
+
+def evaluate(affordances, outputs: dict, labels: dict) -> tuple[dict, dict]:
+    preds = {a.name: a.predict(outputs[a.name]) for a in affordances}
+    return {a.name: a.metrics(labels[a.name], preds[a.name]) for a in affordances}, preds
+
+
+def write_predictions(path: Path, keys: list[str], affordances, labels: dict, preds: dict) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["key"] + [c for a in affordances for c in (a.name, f"{a.name}_pred")])
+        columns = [(labels[a.name].tolist(), preds[a.name].tolist()) for a in affordances]
+        for i, key in enumerate(keys):
+            w.writerow([key] + [_fmt(v[i]) for pair in columns for v in pair])
+
+
+def _fmt(v):
+    return f"{v:.6f}" if isinstance(v, float) else v
+
+
+def _json_safe(obj):
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    return None if isinstance(obj, float) and math.isnan(obj) else obj
+
+
+def run(cfg: DictConfig, run_dir: Path) -> dict:
+    check_keys(cfg, TOP_LEVEL, "")
+    check_keys(cfg.data, DATA_KEYS, "data.")
+    if cfg.mode not in ("linear", "finetune"):
+        raise ConfigError(f"mode: '{cfg.mode}' is not one of linear, finetune")
+    for key in ("train", "test"):
+        if not cfg.data[key]:
+            raise ConfigError(f"data.{key} is not set: give a dataset folder")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    L.seed_everything(cfg.seed, workers=True, verbose=False)
+    affordances = affordances_by_name(cfg.affordances)
+    encoder = load_encoder(cfg.encoder_ckpt)
+    model = AffordanceModel(encoder, encoder_spec(cfg.encoder_ckpt), affordances, cfg.mode)
+    optim = {"lr": cfg.lr, "lr_milestones": list(cfg.lr_milestones), "lr_gamma": cfg.lr_gamma}
+    data = cfg.data
+    if cfg.mode == "linear":
+        kw = {"num_workers": data.num_workers, "progress": bool(cfg.progress)}
+        train = cached_features(encoder, cfg.encoder_ckpt, data.train, affordances, cfg.feature_cache, **kw)
+        test = cached_features(encoder, cfg.encoder_ckpt, data.test, affordances, cfg.feature_cache, **kw)
+        fit_linear(model, train, steps=cfg.steps, batch_size=cfg.batch_size, seed=cfg.seed,
+                   log_path=run_dir / "train_log.csv", progress=bool(cfg.progress), **optim)
+        with torch.no_grad():
+            outputs = model.eval().forward_features(test["z"])
+        labels, keys = test["labels"], test["keys"]
+        n_train = len(train["z"])
+    else:
+        from arl.train import build_trainer
+
+        train_labels = read_labels(data.train, affordances)
+        n_train = len(next(iter(train_labels.values())))
+        tuner = FineTuner(model, fit_statistics(affordances, train_labels), freeze_bn=bool(cfg.freeze_bn), **optim)
+        dm = ShardDataModule(data.train, batch_size=cfg.batch_size, num_workers=data.num_workers,
+                             shuffle_buffer=data.shuffle_buffer, on_error=data.on_error, seed=cfg.seed)
+        trainer = build_trainer(cfg, run_dir, max_steps=cfg.steps)
+        trainer.fit(tuner, datamodule=dm, weights_only=True)
+        test_dm = ShardDataModule(data.test, batch_size=cfg.batch_size, num_workers=0, shuffle_buffer=0)
+        stream = test_dm.stream(data.test, shuffle=False, drop_last=False)
+        outputs, labels, keys = predict_stream(model, torch.utils.data.DataLoader(stream, batch_size=None))
+    metrics, preds = evaluate(affordances, outputs, labels)
+    (run_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=1))
+    write_predictions(run_dir / "predictions.csv", keys, affordances, labels, preds)
+    model.save(run_dir)
+    about = {**describe_encoder(cfg.encoder_ckpt), "mode": cfg.mode, "seed": cfg.seed,
+             "encoder_ckpt": str(cfg.encoder_ckpt), "train": str(data.train), "test": str(data.test),
+             "train_frames": n_train, "test_frames": len(keys)}
+    if cfg.label:
+        about["label"] = cfg.label
+    (run_dir / "probe.json").write_text(json.dumps(about, indent=1))
+    log.info("%s: %s", run_dir, json.dumps(_json_safe(metrics)))
+    return metrics

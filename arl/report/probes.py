@@ -1,0 +1,67 @@
+"""The paper's Tables 1 and 2 from arl-probe run folders (metrics.json + probe.json)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from arl.report.table import Column, Row
+
+# the paper's row names and order
+PRETRAINING = {"none": "No pre-training", "imagenet": "ImageNet", "stdim": "Contrastive (ST-DIM)",
+               "forward": "Forward", "inverse": "Inverse", "bc": "Behaviour Cloning"}
+ORDER = list(PRETRAINING)
+SHORT = {"pedestrian_hazard": "hp", "vehicle_hazard": "hv", "red_light": "hr"}
+
+
+def find_runs(folders) -> list[Path]:
+    runs = []
+    for folder in folders:
+        folder = Path(folder)
+        if (folder / "metrics.json").exists() and (folder / "probe.json").exists():
+            runs.append(folder)
+        else:
+            runs += sorted(p.parent for p in folder.rglob("probe.json") if (p.parent / "metrics.json").exists())
+    return sorted(set(runs))
+
+
+def row_label(label: str) -> str:
+    base, _, rest = label.partition(" ")
+    name = PRETRAINING.get(base, base)
+    return f"{name} {rest.title()}".strip() if rest else name
+
+
+def _sort_key(label: str):
+    base = label.split(" ")[0]
+    return (ORDER.index(base) if base in ORDER else len(ORDER), label)
+
+
+def probe_table(folders) -> tuple[list[Row], list[Column]]:
+    runs = find_runs(folders)
+    if not runs:
+        raise FileNotFoundError(f"no arl-probe runs (metrics.json + probe.json) under {', '.join(map(str, folders))}")
+    groups: dict[str, list[dict]] = {}
+    columns: dict[str, Column] = {}
+    for run in runs:
+        metrics = json.loads((run / "metrics.json").read_text())
+        label = json.loads((run / "probe.json").read_text())["label"]
+        flat = {}
+        for name, m in metrics.items():
+            if "f1" in m:
+                key = f"{name}.f1"
+                columns.setdefault(key, Column(key, SHORT.get(name, name), "F1", True, 100.0, 0))
+                flat[key] = m["f1"]
+            if "mae_deg" in m:
+                for part in ("left", "straight", "right"):
+                    key = f"{name}.{part}"
+                    columns.setdefault(key, Column(key, part, "MAE°", False, 1.0, 2))
+                    flat[key] = m["mae_deg"].get(part)
+        groups.setdefault(label, []).append(flat)
+    cols = sorted(columns.values(), key=lambda c: (c.group != "F1", list(columns).index(c.key)))
+    rows = []
+    for label in sorted(groups, key=_sort_key):
+        row = Row(row_label(label))
+        for col in cols:
+            row.values[col.key] = [flat.get(col.key) for flat in groups[label]]
+        rows.append(row)
+    return rows, cols

@@ -1,0 +1,10 @@
+# The paper's affordance controller. Gains tuned on ARL-Town with ground-truth
+# affordances: python tools/tune_controller.py (docs/results/controller_tuning.md).
+name: affordances
+affordances: ${affordances}
+model_ckpt: ${model_ckpt}
+lateral: {kp: 2.0, ki: 1.0, kd: 0.1, i_limit: 3.0}      # on psi (rad); I on the lateral drift (m)
+longitudinal: {kp: 0.1, ki: 0.05, kd: 0.0, i_limit: 2.0} # on the speed error (km/h)
+target_speed_kmh: 18.0
+overspeed_kmh: 2.0
+overspeed_brake: 0.3

@@ -1,0 +1,24 @@
+# arl-drive: the NoCrash-style benchmark in ARL-Town. Every key can be overridden on
+# the command line; town/traffic/weather also take lists to drive every combination.
+defaults:
+  - agent: affordances
+  - hydra: default
+  - _self_
+
+task: drive
+town: town01          # town01 (training) | town02 (new) | a town plugin
+traffic: dense        # empty | regular | dense
+weather: train        # train | new | one weather name
+# agent=affordances: where the affordances come from (ground_truth | model)
+affordances: ground_truth
+# agent=affordances affordances=model: an arl-probe run folder;
+# agent=end_to_end: an arl-train objective=bc run folder
+model_ckpt: null
+routes: 25            # the first N of the town's 25 fixed routes
+route: null           # or just this one route index
+repetitions: 1
+seed: 0
+workers: 2            # episodes run in this many processes
+video: false          # GIFs of every episode in RUN/videos
+progress: true
+out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}

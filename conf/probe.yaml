@@ -1,0 +1,33 @@
+# arl-probe: learn the affordances from a small labelled set on a pre-trained encoder.
+# mode=linear: the encoder frozen, features cached, one linear layer per affordance;
+# mode=finetune: the encoder and a 512->512->256->M MLP per affordance trained together.
+defaults:
+  - trainer: cpu        # used by mode=finetune
+  - logger: csv
+  - callbacks: default
+  - hydra: default
+  - _self_
+  - experiment: null
+  - debug: null
+
+task: probe
+encoder_ckpt: ???       # RUN/encoder.pt of arl-train (encoder.yaml beside it)
+mode: linear
+affordances: [pedestrian_hazard, vehicle_hazard, red_light, relative_angle]
+data:
+  train: ???            # the labelled subset (arl data subset ...)
+  test: ???
+  num_workers: 2
+  shuffle_buffer: 1000
+  on_error: raise
+steps: 20000            # the paper: 20k iterations with 1% labels, 100k with 10%
+batch_size: 120
+lr: 2.0e-4
+lr_milestones: [75000]
+lr_gamma: 0.5
+freeze_bn: false        # finetune: keep the encoder's batch-norm statistics as they came
+feature_cache: ${oc.env:ARL_CACHE_DIR,${oc.env:HOME,/tmp}/.cache/arl}/features   # null: no cache
+label: null             # the report's row name; default: the encoder's pre-training objective
+progress: true
+seed: 0
+out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}

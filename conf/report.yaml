@@ -1,0 +1,12 @@
+# arl-report: the paper's tables from run folders. runs=FOLDER (searched for runs)
+# or runs=[A,B,...]; probe runs give Tables 1/2, driving runs Tables 3/4.
+defaults:
+  - hydra: default
+  - _self_
+
+task: report
+runs: ???
+kind: auto        # auto | probe | drive
+title: ""
+name: table       # writes <name>.md, <name>.tex, <name>.csv
+out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}

@@ -1,0 +1,247 @@
+"""Affordance learning: metrics against scikit-learn, probes with known answers, tables."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+import torch
+import yaml
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import open_dict
+from sklearn.metrics import f1_score
+
+from arl.config import ConfigError, build_plugin, conf_dir
+from arl.data.format import DatasetError
+from arl.probe.affordance import BinaryAffordance, angle_mae_split, f1_positive
+from arl.probe.fit import fit_linear
+from arl.probe.model import AffordanceModel, affordances_by_name
+from arl.registry import registry
+from arl.report.probes import probe_table
+from arl.report.table import Column, Row, marks, to_latex, to_markdown
+from arl.train import save_encoder
+
+from conftest import run_cli
+
+FOUR = ["pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_f1_matches_sklearn(seed):
+    rng = np.random.default_rng(seed)
+    y, p = rng.integers(0, 2, 200), rng.integers(0, 2, 200)
+    assert math.isclose(f1_positive(torch.tensor(y), torch.tensor(p)), f1_score(y, p), rel_tol=1e-6)
+
+
+def test_f1_without_positives_is_zero():
+    assert f1_positive(torch.zeros(10, dtype=torch.long), torch.zeros(10, dtype=torch.long)) == 0.0
+
+
+def test_angle_mae_split_by_ground_truth():
+    rng = np.random.default_rng(0)
+    t, p = rng.normal(0, 0.2, 500), rng.normal(0, 0.2, 500)
+    got = angle_mae_split(torch.tensor(t), torch.tensor(p))
+    err = np.degrees(np.abs(p - t))
+    assert math.isclose(got["left"], err[t < -0.1].mean(), rel_tol=1e-9)
+    assert math.isclose(got["straight"], err[np.abs(t) <= 0.1].mean(), rel_tol=1e-9)
+    assert math.isclose(got["right"], err[t > 0.1].mean(), rel_tol=1e-9)
+    assert math.isclose(got["all"], err.mean(), rel_tol=1e-9)
+
+
+def test_class_weights_from_label_frequency():
+    stats = BinaryAffordance("x").fit_statistics(torch.tensor([0] * 90 + [1] * 10))
+    assert torch.allclose(stats["class_weights"], torch.tensor([100 / 180, 100 / 20]))
+
+
+def test_linear_probe_recovers_a_known_answer():
+    """Separable labels and a linear angle: the probe must find them (F1 ~ 1, MAE ~ 0)."""
+    g = torch.Generator().manual_seed(0)
+    z = torch.randn(22000, 512, generator=g)  # enough frames that 512 dimensions cannot overfit
+    w = torch.randn(512, generator=g) / 512 ** 0.5
+    labels = {"pedestrian_hazard": (z[:, 0] > 1.0).long(), "vehicle_hazard": (z[:, 1] + z[:, 2] > 0).long(),
+              "red_light": (z[:, 3] < -0.5).long(), "relative_angle": z @ w * 0.2}
+    model = AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR), "linear")
+    train = {"z": z[:20000], "labels": {k: v[:20000] for k, v in labels.items()}}
+    fit_linear(model, train, steps=4000, batch_size=120, lr=1e-2, lr_milestones=[3000], lr_gamma=0.2, seed=0,
+               progress=False)
+    from arl.probe.run import evaluate
+    with torch.no_grad():
+        metrics, _ = evaluate(model.affordances, model.forward_features(z[20000:]), {k: v[20000:] for k, v in labels.items()})
+    for name in FOUR[:3]:
+        assert metrics[name]["f1"] > 0.9, (name, metrics[name])
+    predict_zero = float(labels["relative_angle"][20000:].abs().mean()) * 180 / math.pi
+    assert metrics["relative_angle"]["mae_deg"]["all"] < 0.3 * predict_zero
+
+
+# ---- tables
+
+def _rows():
+    a, b, c = Row("A"), Row("B"), Row("C")
+    a.values = {"f1": [0.80, 0.82, 0.78], "mae": [3.0, 3.2, 2.8]}
+    b.values = {"f1": [0.79, 0.78, 0.80], "mae": [2.0, 2.1, 1.9]}
+    c.values = {"f1": [0.50, 0.52, 0.48], "mae": [2.3, 2.2, 2.4]}
+    return [a, b, c], [Column("f1", "hp", "F1", True, 100.0, 0), Column("mae", "left", "MAE°", False, 1.0, 2)]
+
+
+def test_bold_best_and_underline_within_one_std():
+    rows, cols = _rows()
+    mk = marks(rows, cols)
+    assert mk[("A", "f1")] == "best" and mk[("B", "f1")] == "near" and ("C", "f1") not in mk
+    assert mk[("B", "mae")] == "best" and ("C", "mae") not in mk and ("A", "mae") not in mk
+    md = to_markdown(rows, cols)
+    assert "| A | **80 ± 2** | 3.00 ± 0.20 | 3 |" in md
+    assert "| B | <u>79 ± 1</u> | **2.00 ± 0.10** | 3 |" in md
+    tex = to_latex(rows, cols)
+    assert "\\textbf{$80\\pm2$}" in tex and "\\underline{$79\\pm1$}" in tex
+
+
+def test_probe_table_from_fixture_runs(tmp_path):
+    for label, seeds in (("bc", [0.9, 0.8]), ("none", [0.1, 0.3]), ("inverse random", [0.5])):
+        for i, f1 in enumerate(seeds):
+            run = tmp_path / f"{label}_{i}"
+            run.mkdir()
+            (run / "metrics.json").write_text(json.dumps({
+                "pedestrian_hazard": {"f1": f1}, "vehicle_hazard": {"f1": f1}, "red_light": {"f1": f1},
+                "relative_angle": {"mae_deg": {"left": 1 / f1, "straight": 1.0, "right": 2.0, "all": 1.5}}}))
+            (run / "probe.json").write_text(json.dumps({"label": label}))
+    rows, cols = probe_table([tmp_path])
+    assert [r.label for r in rows] == ["No pre-training", "Inverse Random", "Behaviour Cloning"]
+    assert [c.title for c in cols] == ["hp", "hv", "hr", "left", "straight", "right"]
+    bc = rows[2].mean_std("pedestrian_hazard.f1")
+    assert bc[0] == pytest.approx(0.85) and bc[1] == pytest.approx(np.std([0.9, 0.8], ddof=1))
+    md = to_markdown(rows, cols)
+    assert "**85 ± 7**" in md
+
+
+# ---- the stage end to end
+
+def _encoder_run(tmp_path, objective, frames_data, steps=2):
+    """An encoder exported as arl-train does, after a few steps of ``objective``."""
+    from test_models import _steps, config_of
+
+    enc = build_plugin("encoders", config_of("encoder", "tiny"))
+    obj = build_plugin("objectives", config_of("objective", objective), enc)
+    if obj.trains:
+        _steps(obj, frames_data, steps=steps, batch_size=8)
+    run = tmp_path / f"enc_{objective}"
+    run.mkdir()
+    save_encoder(obj.encoder, {"name": "tiny", **config_of("encoder", "tiny")}, run)
+    (run / "config.yaml").write_text(yaml.safe_dump({"objective": {"name": objective}, "data": {"train": str(frames_data)}}))
+    return run / "encoder.pt"
+
+
+def _probe_cfg(tmp_path, *overrides):
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
+        cfg = compose("probe", overrides=[f"out_dir={tmp_path}", "progress=false", "data.num_workers=0",
+                                          f"feature_cache={tmp_path / 'cache'}", *overrides], return_hydra_config=True)
+    with open_dict(cfg):
+        cfg.hydra.runtime.output_dir = str(tmp_path)
+    HydraConfig.instance().set_config(cfg)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    return cfg
+
+
+@pytest.mark.parametrize("objective", [o for o in registry("objectives").names() if o != "imagenet"])
+def test_linear_probe_on_an_encoder_of_each_objective(objective, frames_data, tmp_path):
+    from arl.probe.run import run
+
+    ckpt = _encoder_run(tmp_path, objective, frames_data)
+    out = tmp_path / "probe"
+    run(_probe_cfg(out, f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", "steps=100"), out)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics) == set(FOUR)
+    assert 0 <= metrics["red_light"]["f1"] <= 1 and metrics["relative_angle"]["mae_deg"]["all"] >= 0
+    about = json.loads((out / "probe.json").read_text())
+    assert about["label"] == objective and about["test_frames"] == 160
+    rows = (out / "predictions.csv").read_text().splitlines()
+    assert rows[0].split(",") == ["key", *[c for a in FOUR for c in (a, f"{a}_pred")]] and len(rows) == 161
+    model = AffordanceModel.load(out)
+    pred = model.predict(np.zeros((3, 88, 200, 3), np.uint8), np.zeros(3), np.zeros(3, int))
+    assert set(pred) == set(FOUR) and pred["red_light"].shape == (3,)
+
+
+def test_features_are_cached(frames_data, tmp_path):
+    from arl.probe.run import run
+
+    ckpt = _encoder_run(tmp_path, "none", frames_data)
+    common = [f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", "steps=20"]
+    run(_probe_cfg(tmp_path / "a", *common), tmp_path / "a")
+    cache = tmp_path / "a" / "cache"
+    files = sorted(cache.glob("*.pt"))
+    assert len(files) == 1  # train and test are the same folder: one entry
+    mtime = files[0].stat().st_mtime_ns
+    run(_probe_cfg(tmp_path / "a", *common, "seed=1"), tmp_path / "a")
+    assert files[0].stat().st_mtime_ns == mtime
+
+
+def test_an_extra_affordance_plugin(frames_data, tmp_path):
+    from arl.probe.run import run
+
+    registry("affordances").register("collision", BinaryAffordance("collision", key="collision"))
+    try:
+        ckpt = _encoder_run(tmp_path, "none", frames_data)
+        out = tmp_path / "probe"
+        run(_probe_cfg(out, f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}",
+                       "steps=20", "affordances=[collision,relative_angle]"), out)
+        metrics = json.loads((out / "metrics.json").read_text())
+        assert set(metrics) == {"collision", "relative_angle"} and "f1" in metrics["collision"]
+    finally:
+        registry("affordances").unregister("collision")
+
+
+def test_a_label_the_test_set_lacks_is_named(frames_data, tmp_path):
+    from arl.probe.run import run
+
+    registry("affordances").register("speed_limit", BinaryAffordance("speed_limit"))
+    try:
+        ckpt = _encoder_run(tmp_path, "none", frames_data)
+        with pytest.raises(DatasetError, match=r"shard-00000\d.tar: sample 'e00000\d_f\d+' has no label 'affordances.speed_limit' \(affordance 'speed_limit' needs it\)"):
+            run(_probe_cfg(tmp_path / "p", f"encoder_ckpt={ckpt}", f"data.train={frames_data}",
+                           f"data.test={frames_data}", "steps=5", "affordances=[speed_limit]"), tmp_path / "p")
+    finally:
+        registry("affordances").unregister("speed_limit")
+
+
+def test_not_an_encoder_is_named(frames_data, tmp_path):
+    from arl.nn.load import load_encoder
+
+    ckpt = _encoder_run(tmp_path, "none", frames_data)
+    torch.save({"fc.weight": torch.zeros(2, 2)}, ckpt)
+    with pytest.raises(ConfigError, match=r"encoder.pt: not an encoder of kind 'tiny'"):
+        load_encoder(ckpt)
+    ckpt.write_bytes(b"not a torch file")
+    with pytest.raises(ConfigError, match=r"encoder.pt: not a weights file"):
+        load_encoder(ckpt)
+    (ckpt.parent / "encoder.yaml").write_text("name: resnet99\n")
+    with pytest.raises(ConfigError, match=r"encoder.yaml: unknown encoder 'resnet99'; installed: resnet34, tiny"):
+        load_encoder(ckpt)
+
+
+def test_arl_probe_finetune_and_report_cli(frames_data, tmp_path):
+    ckpt = _encoder_run(tmp_path, "bc", frames_data)
+    for seed in (0, 1):
+        run_cli("arl-probe", f"encoder_ckpt={ckpt}", "mode=finetune", f"data.train={frames_data}",
+                f"data.test={frames_data}", "steps=3", "batch_size=8", "data.num_workers=0", f"seed={seed}",
+                f"out_dir={tmp_path / 'runs' / f'ft{seed}'}", "progress=false")
+    assert (tmp_path / "runs" / "ft0" / "affordance_model.pt").exists()
+    assert yaml.safe_load((tmp_path / "runs" / "ft0" / "affordance_model.yaml").read_text())["mode"] == "finetune"
+    proc = run_cli("arl-report", f"runs={tmp_path / 'runs'}", f"out_dir={tmp_path / 'report'}")
+    row = next(line for line in proc.stdout.splitlines() if line.startswith("| Behaviour Cloning |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert len(cells) == 8 and cells[-1] == "2" and "±" in cells[1]
+    assert {p.name for p in (tmp_path / "report").glob("table.*")} == {"table.md", "table.tex", "table.csv"}
+
+
+def test_probe_callback_logs_metrics(frames_data, tmp_path):
+    from arl.probe.callback import ProbeCallback
+
+    cb = ProbeCallback(str(frames_data), every_n_steps=1, steps=30, max_frames=120)
+    cb._frames = cb._load()
+    enc = build_plugin("encoders", {"name": "tiny"})
+    metrics = cb.probe(enc)
+    assert set(metrics) == set(FOUR) and enc.training
+    assert cb._frames["test"].any() and not cb._frames["test"].all()
