@@ -34,7 +34,7 @@ WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS, "all": WEATHERS}
 POLICIES = ("expert", "random")
 TOP_LEVEL = {"task", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
              "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
-             "out_dir", "dataset", "progress"}
+             "out_dir", "dataset", "progress", "jaywalk_rate"}
 # keys that do not change what is written: a resumed run may change them
 NOT_DATA = {"workers", "out_dir", "progress", "task", "dataset"}
 
@@ -55,6 +55,7 @@ class CollectSpec:
     part: int = 0
     parts: int = 1
     route_min_m: float = 300.0
+    jaywalk_rate: float = 0.01
     jpeg_quality: int = 90
     extra: dict = field(default_factory=dict)
 
@@ -97,11 +98,19 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
                        episodes=int(cfg.episodes), frames_per_episode=int(cfg.frames_per_episode),
                        cameras=tuple(cfg.cameras), episodes_per_shard=int(cfg.episodes_per_shard),
                        seed=int(cfg.seed), part=int(cfg.part), parts=int(cfg.parts),
-                       route_min_m=float(cfg.route_min_m), jpeg_quality=int(cfg.jpeg_quality))
+                       route_min_m=float(cfg.route_min_m), jaywalk_rate=float(cfg.jaywalk_rate),
+                       jpeg_quality=int(cfg.jpeg_quality))
 
 
-def episode_seed(seed: int, episode: int) -> int:
-    return int(np.random.SeedSequence([seed, episode]).generate_state(1)[0])
+def episode_seed(seed: int, episode: int, restart: int = 0) -> int:
+    key = [seed, episode] if restart == 0 else [seed, episode, restart]
+    return int(np.random.SeedSequence(key).generate_state(1)[0])
+
+
+#: an episode slot that ends early (a crash, the goal) is refilled by new simulator
+#: episodes, numbered slot * RESTARTS + j, until it holds frames_per_episode frames: the
+#: random policy crashes often, and its data set must be as long as the expert's
+RESTARTS = 1000
 
 
 # ---- one worker process
@@ -117,23 +126,37 @@ def _init_worker(counter) -> None:
 
 def _env(spec: CollectSpec):
     global _ENV
-    if _ENV is None or _ENV.spec_key != (spec.town, spec.traffic, spec.cameras, spec.route_min_m):
+    key = (spec.town, spec.traffic, spec.cameras, spec.route_min_m, spec.jaywalk_rate)
+    if _ENV is None or _ENV.spec_key != key:
         from arl.sim.envs import TownEnv
-        _ENV = TownEnv(town=spec.town, traffic=spec.traffic, sensors=list(spec.cameras),
-                       weather=list(spec.weathers), route_min_m=spec.route_min_m)
-        _ENV.spec_key = (spec.town, spec.traffic, spec.cameras, spec.route_min_m)
+        _ENV = TownEnv(town=spec.town, traffic=spec.traffic, sensors=list(spec.cameras), weather=list(spec.weathers),
+                       route_min_m=spec.route_min_m, jaywalk_rate=spec.jaywalk_rate)
+        _ENV.spec_key = key
     return _ENV
 
 
-def drive_episode(spec: CollectSpec, episode: int) -> list[dict]:
+def drive_slot(spec: CollectSpec, slot: int) -> list[list[dict]]:
+    """The simulator episodes that fill one episode slot, in order."""
+    episodes, total = [], 0
+    for j in range(RESTARTS):
+        frames = drive_episode(spec, slot, j, spec.frames_per_episode - total)
+        episodes.append(frames)
+        total += len(frames)
+        if total >= spec.frames_per_episode:
+            break
+    return episodes
+
+
+def drive_episode(spec: CollectSpec, slot: int, restart: int, max_frames: int) -> list[dict]:
     """The frames of one episode: o_t, the policy's a_t (its reaction to o_t), labels of o_t."""
     import simplejpeg
 
     env = _env(spec)
-    weather = spec.weather_of(episode)
-    obs, info = env.reset(seed=episode_seed(spec.seed, episode), options={"weather": weather})
+    episode = slot * RESTARTS + restart
+    weather = spec.weather_of(slot)
+    obs, info = env.reset(seed=episode_seed(spec.seed, slot, restart), options={"weather": weather})
     frames = []
-    for f in range(spec.frames_per_episode):
+    for f in range(max_frames):
         action = env.expert_action() if spec.policy == "expert" else env.random_action()
         labels = info["labels"]
         steer, throttle, brake = (round(float(x), 5) for x in np.clip(action, [-1, 0, 0], [1, 1, 1]))
@@ -164,7 +187,7 @@ def shard_name(shard: int) -> str:
 
 def collect_shard(args: tuple[CollectSpec, int, str]) -> str:
     spec, shard, out_dir = args
-    episodes = [drive_episode(spec, e) for e in spec.shard_episodes(shard)]
+    episodes = [ep for slot in spec.shard_episodes(shard) for ep in drive_slot(spec, slot)]
     write_shard(Path(out_dir) / shard_name(shard), episodes)
     return shard_name(shard)
 

@@ -17,6 +17,8 @@ frames_per_episode: 400   # at 20 fps; an episode that ends earlier (goal, colli
 cameras: [central, left, right]
 episodes_per_shard: 1
 route_min_m: 300.0        # start and goal at least this far apart along the route
+jaywalk_rate: 0.01        # per walker and second, crossings away from crosswalks (CARLA 0.9.7
+                          # walkers do): pedestrian hazards are rare, and a data set needs some
 jpeg_quality: 90
 workers: 2
 seed: 0

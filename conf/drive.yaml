@@ -16,9 +16,12 @@ affordances: ground_truth
 model_ckpt: null
 routes: 25            # the first N of the town's 25 fixed routes
 route: null           # or just this one route index
+max_route_m: null     # cut every route at about this length (quick checks)
+max_steps: null       # cut every episode after this many frames (a timeout; quick checks)
 repetitions: 1
 seed: 0
 workers: 2            # episodes run in this many processes
 video: false          # GIFs of every episode in RUN/videos
 progress: true
+label: null           # the row name in arl-report's driving tables (default: agent and model)
 out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}

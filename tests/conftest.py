@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -30,16 +28,3 @@ def three_camera_data(tmp_path_factory) -> Path:
     make_dataset(out, episodes=3, frames_per_episode=30, episodes_per_shard=2,
                  cameras=("central", "left", "right"))
     return out
-
-
-def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None, check: bool = True):
-    """Run a console script as a user would, in a fresh process."""
-    full_env = {**os.environ, **(env or {})}
-    proc = subprocess.run(list(args), cwd=cwd, env=full_env, capture_output=True, text=True, timeout=600)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
-    return proc
-
-
-def python_cli(module: str, *args: str, **kw):
-    return run_cli(sys.executable, "-m", module, *args, **kw)

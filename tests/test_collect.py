@@ -11,7 +11,7 @@ import pytest
 from arl.data.datamodule import ShardDataModule
 from arl.data.format import read_manifest
 
-from conftest import run_cli
+from cli_helpers import run_cli
 
 SMALL = ["episodes=3", "frames_per_episode=12", "cameras=[central]", "progress=false", "traffic=regular"]
 

@@ -23,7 +23,7 @@ from arl.report.probes import probe_table
 from arl.report.table import Column, Row, marks, to_latex, to_markdown
 from arl.train import save_encoder
 
-from conftest import run_cli
+from cli_helpers import run_cli
 
 FOUR = ["pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"]
 

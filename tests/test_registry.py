@@ -8,7 +8,7 @@ import pytest
 
 from arl.registry import GROUPS, PluginError, Registry, registry
 
-from conftest import run_cli
+from cli_helpers import run_cli
 
 
 def _fake_distribution(root, dist: str, entries: dict[str, str], group="arl.encoders", module_src=None):

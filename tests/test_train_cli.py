@@ -13,7 +13,7 @@ import yaml
 
 from arl.config import build_plugin
 
-from conftest import run_cli
+from cli_helpers import run_cli
 
 DEBUG = ["debug=default", "data.batch_size=8"]
 

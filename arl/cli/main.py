@@ -31,6 +31,12 @@ def _bench(args) -> None:
     elif args.what == "train":
         from arl.bench.train import run
         rows = run(encoders=tuple(args.encoders), steps=args.steps, repeats=args.repeats)
+    elif args.what == "drive":
+        from arl.bench.drive import run
+        rows = run(repeats=args.repeats, full=not args.quick)
+    elif args.what == "probe":
+        from arl.bench.probe import run
+        rows = run(repeats=args.repeats)
     elif args.what == "sim":
         from arl.bench.sim import run
         rows = run(repeats=args.repeats)
@@ -117,7 +123,8 @@ def parser() -> argparse.ArgumentParser:
     pl.set_defaults(func=_plugins)
 
     bench = sub.add_parser("bench", help="benchmarks; print one JSON object per line")
-    bench.add_argument("what", choices=["loader", "train", "sim", "collect"])
+    bench.add_argument("what", choices=["loader", "train", "sim", "collect", "probe", "drive"])
+    bench.add_argument("--quick", action="store_true", help="drive: skip the full 300-episode benchmark")
     bench.add_argument("--data", help="loader: a dataset folder (default: synthetic shards)")
     bench.add_argument("--encoders", nargs="+", default=["tiny", "resnet34"])
     bench.add_argument("--steps", type=int, default=30)

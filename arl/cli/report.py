@@ -1,30 +1,8 @@
-"""The ``arl-report`` console script (a Hydra app)."""
+"""The ``arl-report`` console script."""
 
-from __future__ import annotations
+from arl.cli.app import stage_main
 
-import sys
-from pathlib import Path
-
-import hydra
-from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
-
-from arl.cli.errors import check_out_dir, friendly_errors
-from arl.config import conf_dir
-
-
-@hydra.main(version_base="1.3", config_path=conf_dir(), config_name="report")
-def _app(cfg: DictConfig) -> None:
-    from arl.report.run import run
-
-    with friendly_errors():
-        run(cfg, Path(HydraConfig.get().runtime.output_dir))
-
-
-def main() -> None:
-    check_out_dir(sys.argv[1:])
-    _app()
-
+main = stage_main("report", "arl.report.run:run")
 
 if __name__ == "__main__":
     main()

@@ -16,10 +16,10 @@ import numpy as np
 
 from arl.config import ConfigError
 from arl.drive.episode import Episode, make_env, run_episode
-from arl.drive.routes import town_routes
-from arl.sim.scene import NEW_WEATHERS, TRAIN_WEATHERS, WEATHERS
+from arl.drive.routes import route_spec
+from arl.sim.envs import WEATHER_SETS
+from arl.sim.scene import WEATHERS
 
-WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS}
 TRAFFIC = ("empty", "regular", "dense")
 
 
@@ -35,6 +35,8 @@ class Task:
     repetitions: int = 1
     seed: int = 0
     video_dir: str | None = None
+    max_route_m: float | None = None  # cut routes short (tests, training checks)
+    max_steps: int | None = None  # and episodes (a cut episode is a timeout)
 
     def weathers(self) -> tuple[str, ...]:
         if self.weather in WEATHER_SETS:
@@ -69,19 +71,23 @@ _ENVS: dict = {}
 _AGENTS: dict = {}
 
 
-def _worker_state(task: Task):
+def _agent(task: Task):
     from arl.drive.agent import build_agent
 
-    akey = repr(task.agent)
-    if akey not in _AGENTS:
-        _AGENTS[akey] = build_agent(task.agent)
-    agent = _AGENTS[akey]
+    key = repr(task.agent)
+    if key not in _AGENTS:
+        _AGENTS[key] = build_agent(task.agent)
+    return _AGENTS[key]
+
+
+def _worker_state(task: Task):
+    agent = _agent(task)
     sensors = list(agent.sensors)
     if task.video_dir is not None:
         sensors += [s for s in ("central", "bev") if s not in sensors]
-    ekey = (task.town, task.traffic, tuple(sensors))
+    ekey = (task.town, task.traffic, tuple(sensors), task.max_steps)
     if ekey not in _ENVS:
-        _ENVS[ekey] = make_env(task.town, task.traffic, sensors)
+        _ENVS[ekey] = make_env(task.town, task.traffic, sensors, task.max_steps)
     return _ENVS[ekey], agent
 
 
@@ -93,17 +99,17 @@ def drive_one(job: tuple[Task, tuple]) -> Episode:
         from arl.drive.video import Recorder
 
         recorder = Recorder(agent)
-    ep = run_episode(env, agent, task.town, task.traffic, route, town_routes(task.town)[route], weather, seed,
-                     repetition, recorder)
+    ep = run_episode(env, agent, task.town, task.traffic, route, route_spec(task.town, route, task.max_route_m),
+                     weather, seed, repetition, recorder)
     if recorder is not None:
         recorder.save(f"{task.video_dir}/{task.town}_{task.traffic}_{weather}_r{route:02d}_k{repetition}_{ep.outcome}")
     return ep
 
 
 def _one_thread() -> None:
-    import torch
+    import os
 
-    torch.set_num_threads(1)  # one core per worker: the workers are the parallelism
+    os.environ["OMP_NUM_THREADS"] = "1"  # one core per worker (torch reads it on import)
 
 
 def check_task(task: Task) -> None:
@@ -126,7 +132,7 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
         raise ConfigError(f"workers: must be at least 1, not {workers}")
     for task in tasks:
         check_task(task)
-        _worker_state(task)  # a bad agent config or checkpoint fails here, once
+        _agent(task)  # a bad agent config or checkpoint fails here, once
     cost = {"dense": 0, "regular": 1, "empty": 2}
     jobs = sorted(((i, (t, e)) for i, t in enumerate(tasks) for e in t.episodes()),
                   key=lambda j: cost[j[1][0].traffic])

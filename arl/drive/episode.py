@@ -37,16 +37,18 @@ class Episode:
     time_s: float
     steps: int
     wall_s: float
+    cpu_s: float  # this process's CPU time: the cost on an idle core, whatever else runs
 
     def row(self) -> dict:
         return asdict(self)
 
 
-def make_env(town: str, traffic: str, sensors=()):
+def make_env(town: str, traffic: str, sensors=(), max_steps: int | None = None):
+    """``max_steps`` cuts episodes short (counted as timeouts): quick checks only."""
     from arl.sim.envs import TownEnv
 
     return TownEnv(town=town, traffic=traffic, sensors=list(sensors), terminate_on_collision=True,
-                   timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M)
+                   timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M, max_steps=max_steps)
 
 
 def outcome_of(labels: dict, truncated: bool) -> str:
@@ -63,7 +65,7 @@ def outcome_of(labels: dict, truncated: bool) -> str:
 def drive(env, agent, route: tuple, weather: str, seed: int, on_frame=None) -> tuple[str, dict, int]:
     """Run one episode; ``on_frame(obs, info, action)`` sees every frame (videos).
     Returns the outcome, the last info and the number of steps."""
-    obs, info = env.reset(seed=seed, options={"route": route[:3], "weather": weather})
+    obs, info = env.reset(seed=seed, options={"route": route, "weather": weather})
     agent.reset()
     steps = 0
     while True:
@@ -78,11 +80,11 @@ def drive(env, agent, route: tuple, weather: str, seed: int, on_frame=None) -> t
 
 def run_episode(env, agent, town: str, traffic: str, index: int, route: tuple, weather: str, seed: int,
                 repetition: int, on_frame=None) -> Episode:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     outcome, info, steps = drive(env, agent, route, weather, seed, on_frame)
     inf, labels = info["infractions"], info["labels"]
     c = inf["collisions"]
     return Episode(town, traffic, index, weather, seed, repetition, outcome, c["vehicle"], c["pedestrian"],
                    c["static"], inf["red_lights_crossed"], inf["lights_passed"], round(env.world.route.length, 1),
                    round(100 * labels["route_progress"], 2), round(labels["time_s"], 2), steps,
-                   round(time.perf_counter() - t0, 3))
+                   round(time.perf_counter() - t0, 3), round(time.process_time() - c0, 3))

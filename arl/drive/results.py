@@ -39,7 +39,8 @@ def summarise(episodes: list[Episode], meta: dict) -> dict:
         "per_repetition": {"success_rate": [round(s, 2) for s, _ in per_rep],
                            "red_light_rate": [round(r, 2) for _, r in per_rep]},
         "driven_km": round(sum(e.route_length_m * e.completion / 100 for e in episodes) / 1000, 3),
-        "wall_s": round(sum(e.wall_s for e in episodes), 1),
+        "episode_wall_s": round(sum(e.wall_s for e in episodes), 1),
+        "episode_cpu_s": round(sum(e.cpu_s for e in episodes), 1),
     }
 
 

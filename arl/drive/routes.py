@@ -5,7 +5,8 @@ Our towns have CARLA's road lengths (town01 2.9 km, town02 1.5 km), but a route 
 the shortest lane path to the goal, and the longest of those (the town's diameter along
 its lanes) is only 974 m in town01 and 669 m in town02: 1000 m cannot be had. So the
 minimum is scaled to what each town can give: ``MIN_FRACTION`` (0.7) of its diameter,
-682 m in town01 and 468 m in town02 (NoCrash's 500 m, nearly). The same rule serves any town plugin.
+682 m in town01 and 468 m in town02 (NoCrash's 500 m, nearly). The same rule serves any
+town plugin.
 
 Routes are drawn on the fly from the town's road map with a fixed seed rather than
 stored: the draw depends only on the map, so it is as fixed as a file would be and
@@ -27,12 +28,25 @@ ROUTE_SEED = 2020  # the paper's year; changing it changes every benchmark numbe
 
 
 def diameter_m(rm) -> float:
-    """Longest shortest route from a lane start to a lane middle."""
-    from arl.sim.ego import plan_route
+    """Longest shortest route from a lane's start to a lane's middle (one Dijkstra per lane)."""
+    import heapq
 
+    plen = rm.paths.length
     road = [int(x) for x in np.nonzero(~rm.is_connector)[0]]
-    rng = np.random.default_rng(0)
-    return max(plan_route(rm, a, 0.0, rng, 0.0, b).length for a in road for b in road if a != b)
+    longest = 0.0
+    for a in road:
+        dist, heap = {a: 0.0}, [(0.0, a)]
+        while heap:
+            d, lane = heapq.heappop(heap)
+            if d > dist[lane]:
+                continue
+            for nxt in rm.succ[lane, : rm.n_succ[lane]]:
+                nd, nxt = d + plen[lane], int(nxt)
+                if nd < dist.get(nxt, np.inf):
+                    dist[nxt] = nd
+                    heapq.heappush(heap, (nd, nxt))
+        longest = max(longest, max(dist[b] + plen[b] / 2 for b in road if b != a and b in dist))
+    return float(longest)
 
 
 @lru_cache(maxsize=8)
@@ -74,3 +88,21 @@ def select_routes(town: str, routes: int = ROUTES_PER_TOWN, route: int | None = 
     if not 1 <= int(routes) <= ROUTES_PER_TOWN:
         raise ConfigError(f"routes: must be 1..{ROUTES_PER_TOWN}, not {routes}")
     return list(range(int(routes)))
+
+
+def route_spec(town: str, index: int, max_route_m: float | None = None) -> tuple[int, float, int]:
+    """Route ``index`` as the env takes it; with ``max_route_m``, cut at the first road
+    lane whose middle is that far along (short episodes for tests and training checks)."""
+    lane, s0, goal, _ = town_routes(town)[index]
+    if max_route_m is None:
+        return lane, s0, goal
+    from arl.sim.ego import plan_route
+    from arl.sim.towns import roadmap
+    from arl.sim.world import resolve_town
+
+    rm = roadmap(resolve_town(town))
+    route = plan_route(rm, lane, s0, np.random.default_rng(0), 0.0, goal)
+    for k, nxt in enumerate(route.lanes[1:], 1):
+        if not rm.is_connector[nxt] and route.offset[k] + rm.paths.length[nxt] / 2 - s0 >= max_route_m:
+            return lane, s0, int(nxt)
+    return lane, s0, goal

@@ -16,13 +16,13 @@ from pathlib import Path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from arl.config import check_keys, to_kwargs
-from arl.drive.benchmark import Task, run_tasks
+from arl.drive.benchmark import Task, check_town, run_tasks
 from arl.drive.results import write_run
 from arl.drive.routes import select_routes
 
 log = logging.getLogger("arl.drive")
 TOP_LEVEL = {"task", "agent", "affordances", "model_ckpt", "town", "traffic", "weather", "routes", "route",
-             "repetitions", "seed", "workers", "video", "progress", "out_dir"}
+             "repetitions", "seed", "workers", "video", "progress", "out_dir", "max_route_m", "max_steps", "label"}
 
 
 def _values(value) -> tuple[list, bool]:
@@ -41,13 +41,13 @@ def tasks_from_config(cfg: DictConfig, run_dir: Path) -> list[tuple[Path, Task]]
     out = []
     for town, traffic, weather in itertools.product(towns, traffics, weathers):
         folder = run_dir / f"{town}_{traffic}_{weather}" if many else run_dir
-        from arl.drive.benchmark import check_town
-
         check_town(town)
         out.append((folder, Task(agent=agent, town=town, traffic=traffic, weather=weather,
                                  routes=select_routes(town, int(cfg.routes), cfg.route),
                                  repetitions=int(cfg.repetitions), seed=int(cfg.seed),
-                                 video_dir=str(folder / "videos") if cfg.video else None)))
+                                 video_dir=str(folder / "videos") if cfg.video else None,
+                                 max_route_m=None if cfg.max_route_m is None else float(cfg.max_route_m),
+                                 max_steps=None if cfg.max_steps is None else int(cfg.max_steps))))
     return out
 
 
@@ -65,10 +65,13 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
     for (folder, task), eps in zip(planned, episodes):
         meta = {"town": task.town, "traffic": task.traffic, "weather": task.weather,
                 "weathers": list(task.weathers()), "agent": task.agent, "routes": task.routes,
-                "repetitions": task.repetitions, "seed": task.seed}
+                "repetitions": task.repetitions, "seed": task.seed, "max_route_m": task.max_route_m,
+                "max_steps": task.max_steps, "label": cfg.label}
         res = write_run(folder, eps, meta)
         results.append(res)
         log.info("%s %s %s: success %.1f %%, red lights %.1f %%, %d episodes -> %s", task.town, task.traffic,
                  task.weather, res["success_rate"], res["red_light_rate"], res["episodes"], folder)
-    log.info("%d episodes in %.1f s with %d workers", sum(map(len, episodes)), elapsed, int(cfg.workers))
+    cpu = sum(e.cpu_s for eps in episodes for e in eps)
+    log.info("%d episodes in %.1f s with %d workers (%.1f CPU s in episodes)", sum(map(len, episodes)), elapsed,
+             int(cfg.workers), cpu)
     return results

@@ -21,15 +21,22 @@ def _folders(runs) -> list[str]:
     return [s for s in str(runs).split(",") if s]
 
 
-def build(kind: str, folders: list[str]):
+def tables(kind: str, folders: list[str], title: str) -> dict[str, str]:
+    """The table in each format: probe runs give Tables 1/2, driving runs Tables 3/4."""
     if kind == "auto":
-        kind = "drive" if any(list(Path(f).rglob("results.json")) or Path(f, "results.json").exists()
-                              for f in folders) else "probe"
+        kind = "drive" if any(next(Path(f).rglob("results.json"), None) for f in folders) else "probe"
     if kind == "probe":
-        return probe_table(folders)
+        rows, columns = probe_table(folders)
+        return {"md": to_markdown(rows, columns, title), "tex": to_latex(rows, columns, title),
+                "csv": to_csv(rows, columns)}
     if kind == "drive":
-        from arl.drive.report import driving_table
-        return driving_table(folders)
+        from arl.drive.report import driving_table, format_table
+        rows = driving_table(folders)
+        if not rows:
+            raise FileNotFoundError(f"no arl-drive runs (results.json) under {', '.join(folders)}")
+        md = format_table(rows, "markdown")
+        return {"md": f"**{title}**\n\n{md}" if title else md, "tex": format_table(rows, "latex"),
+                "csv": format_table(rows, "csv")}
     raise ConfigError(f"kind: '{kind}' is not one of auto, probe, drive")
 
 
@@ -39,12 +46,11 @@ def run(cfg: DictConfig, out: Path) -> str:
     for f in folders:
         if not Path(f).exists():
             raise ConfigError(f"runs: {f} does not exist")
-    rows, columns = build(cfg.kind, folders)
     out.mkdir(parents=True, exist_ok=True)
-    md = to_markdown(rows, columns, cfg.title)
-    (out / f"{cfg.name}.md").write_text(md)
-    (out / f"{cfg.name}.tex").write_text(to_latex(rows, columns, cfg.title))
-    (out / f"{cfg.name}.csv").write_text(to_csv(rows, columns))
+    written = tables(cfg.kind, folders, cfg.title)
+    for ext, text in written.items():
+        (out / f"{cfg.name}.{ext}").write_text(text)
+    md = written["md"]
     print(md)
     log.info("wrote %s/%s.{md,tex,csv}", out, cfg.name)
     return md

@@ -11,6 +11,7 @@ import io
 import math
 import statistics
 from dataclasses import dataclass, field
+from typing import Callable
 
 
 @dataclass(frozen=True)
@@ -69,23 +70,23 @@ def _cell(row: Row, col: Column) -> tuple[str, str] | None:
     return f"{mean * col.scale:.{col.decimals}f}", f"{std * col.scale:.{col.decimals}f}"
 
 
-def to_markdown(rows: list[Row], columns: list[Column], title: str = "") -> str:
+def _rendered(rows: list[Row], columns: list[Column], cell: Callable, best: Callable, near: Callable,
+              missing: str) -> list[list[str]]:
+    """Per row, its formatted cells: ``cell(mean, std)`` wrapped by ``best``/``near``."""
     mk = marks(rows, columns)
-    head = "| " + " | ".join(["pre-training", *[_header(c) for c in columns], "runs"]) + " |"
-    lines = [f"**{title}**", ""] if title else []
-    lines += [head, "|" + "---|" * (len(columns) + 2)]
+    out = []
     for row in rows:
         cells = []
         for col in columns:
-            cell = _cell(row, col)
-            if cell is None:
-                cells.append("–")
+            ms = _cell(row, col)
+            if ms is None:
+                cells.append(missing)
                 continue
-            text = f"{cell[0]} ± {cell[1]}"
+            text = cell(*ms)
             mark = mk.get((row.label, col.key))
-            cells.append(f"**{text}**" if mark == "best" else f"<u>{text}</u>" if mark == "near" else text)
-        lines.append("| " + " | ".join([row.label, *cells, str(row.runs)]) + " |")
-    return "\n".join(lines) + "\n"
+            cells.append(best(text) if mark == "best" else near(text) if mark == "near" else text)
+        out.append(cells)
+    return out
 
 
 def _header(col: Column) -> str:
@@ -93,29 +94,29 @@ def _header(col: Column) -> str:
     return f"{col.group} {col.title} {arrow}".strip()
 
 
+def to_markdown(rows: list[Row], columns: list[Column], title: str = "") -> str:
+    lines = [f"**{title}**", ""] if title else []
+    lines += ["| " + " | ".join(["pre-training", *[_header(c) for c in columns], "runs"]) + " |",
+              "|" + "---|" * (len(columns) + 2)]
+    cells = _rendered(rows, columns, lambda m, s: f"{m} ± {s}", lambda t: f"**{t}**", lambda t: f"<u>{t}</u>", "–")
+    lines += ["| " + " | ".join([row.label, *c, str(row.runs)]) + " |" for row, c in zip(rows, cells)]
+    return "\n".join(lines) + "\n"
+
+
+def _latex(text: str) -> str:
+    for plain, tex in (("↑", "$\\uparrow$"), ("↓", "$\\downarrow$"), ("°", "$^\\circ$"), ("%", "\\%")):
+        text = text.replace(plain, tex)
+    return text
+
+
 def to_latex(rows: list[Row], columns: list[Column], caption: str = "") -> str:
-    mk = marks(rows, columns)
-    out = ["\\begin{tabular}{l" + "c" * len(columns) + "}", "\\toprule",
-           " & ".join(["Pre-training", *[_header(c).replace("±", "$\\pm$") for c in columns]]) + " \\\\",
-           "\\midrule"]
-    for row in rows:
-        cells = []
-        for col in columns:
-            cell = _cell(row, col)
-            if cell is None:
-                cells.append("--")
-                continue
-            text = f"${cell[0]}\\pm{cell[1]}$"
-            mark = mk.get((row.label, col.key))
-            if mark == "best":
-                text = f"\\textbf{{{text}}}"
-            if mark == "near":
-                text = f"\\underline{{{text}}}"
-            cells.append(text)
-        out.append(" & ".join([row.label, *cells]) + " \\\\")
+    out = [f"% {caption}"] if caption else []
+    out += ["\\begin{tabular}{l" + "c" * len(columns) + "}", "\\toprule",
+            " & ".join(["Pre-training", *[_latex(_header(c)) for c in columns]]) + " \\\\", "\\midrule"]
+    cells = _rendered(rows, columns, lambda m, s: f"${m}\\pm{s}$", lambda t: f"\\textbf{{{t}}}",
+                      lambda t: f"\\underline{{{t}}}", "--")
+    out += [" & ".join([row.label, *c]) + " \\\\" for row, c in zip(rows, cells)]
     out += ["\\bottomrule", "\\end{tabular}"]
-    if caption:
-        out = ["% " + caption, *out]
     return "\n".join(out) + "\n"
 
 

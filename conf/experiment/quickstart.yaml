@@ -1,14 +1,16 @@
 # @package _global_
-# minutes on a laptop CPU: BC on the tiny encoder
-defaults:
-  - override /encoder: tiny
-  - override /objective: bc
-trainer:
-  max_steps: 300
-  log_every_n_steps: 10
-data:
-  batch_size: 64
-  num_workers: 1
-callbacks:
-  checkpoint:
-    every_n_train_steps: 100
+# The whole pipeline in minutes on a laptop CPU: collect in ARL-Town, pre-train with
+# behaviour cloning, linear probes against no pre-training, test in the new town.
+name: quickstart
+title: "Quick start: linear probes after BC and after no pre-training, test in town02"
+datasets: {expert: t1_20h, test: t2_test_1h}
+pretrain:
+  - {label: none, objective: none, data: expert}
+  - {label: bc, objective: bc, data: expert}
+labelled: {from: expert, labels: one_percent}
+test: test
+probe: {mode: linear, seeds: [0]}
+scale:
+  pretrain_steps: 300
+  lr_halve_at: 225
+  probe_steps: {linear: 5000, finetune: 300}

@@ -4,19 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from arl.config import ConfigError
+from arl.config import ConfigError, accepted_parameters, check_keys
 from arl.drive.controller import AffordanceController
 
 SOURCES = ("ground_truth", "model")
 
 
 class AffordanceAgent:
-    """``affordances``: ``ground_truth`` reads info["affordances"] (no camera needed);
+    """The paper's PID controller on affordances: predicted, or the ground truth.
+
+    ``affordances``: ``ground_truth`` reads info["affordances"] (no camera needed);
     ``model`` predicts them from the central camera with the arl-probe run ``model_ckpt``.
     The remaining parameters are the controller's (see AffordanceController)."""
 
-    def __init__(self, affordances: str = "ground_truth", model_ckpt: str | None = None,
-                 lateral: dict | None = None, longitudinal: dict | None = None, **controller):
+    def __init__(self, lateral: dict, longitudinal: dict, affordances: str = "ground_truth",
+                 model_ckpt: str | None = None, **controller):
+        check_keys(controller, accepted_parameters(AffordanceController) - {"lateral", "longitudinal"}, "agent.")
         if affordances not in SOURCES:
             raise ConfigError(f"affordances: '{affordances}' is not one of {', '.join(SOURCES)}")
         self.model = None
@@ -27,8 +30,7 @@ class AffordanceAgent:
 
             self.model = AffordanceModel.load(model_ckpt)
         self.sensors = ["central"] if self.model is not None else []
-        self.controller = AffordanceController(lateral or {"kp": 1.0, "ki": 0.0, "kd": 0.0},
-                                               longitudinal or {"kp": 1.0, "ki": 0.0, "kd": 0.0}, **controller)
+        self.controller = AffordanceController(lateral, longitudinal, **controller)
         self.last_affordances: dict | None = None
 
     def reset(self) -> None:

@@ -16,7 +16,6 @@ def load_driving_objective(run_dir: str | Path):
     Only an objective with an ``action_head`` can drive; anything else is refused with
     one line naming what the checkpoint holds."""
     from arl.config import build_plugin
-
     from arl.probe.model import SPEC
 
     path = Path(run_dir)
@@ -45,26 +44,36 @@ def load_driving_objective(run_dir: str | Path):
     return objective.eval()
 
 
-class EndToEndAgent:
-    """Central camera, speed and command in, (steer, throttle, brake) out."""
+class PolicyAgent:
+    """Drives with a live objective that has an ``action_head`` (BC): central camera,
+    speed and command in, (steer, throttle, brake) out. The training callback drives
+    the module being trained with it."""
 
     sensors = ["central"]
+    last_affordances = None
 
-    def __init__(self, model_ckpt: str | None = None, threads: int = 1):
-        if not model_ckpt:
-            raise ConfigError("model_ckpt: agent=end_to_end needs an arl-train objective=bc run folder")
-        torch.set_num_threads(threads)
-        self.objective = load_driving_objective(model_ckpt)
-        self.last_affordances = None
+    def __init__(self, objective):
+        self.objective = objective
 
     def reset(self) -> None:
         pass
 
     @torch.no_grad()
     def act(self, obs: dict, info: dict) -> np.ndarray:
-        image = torch.from_numpy(np.ascontiguousarray(obs["central"])).permute(2, 0, 1)[None]
-        speed = torch.as_tensor(np.asarray(obs["speed"], np.float32).reshape(1))
-        command = torch.tensor([int(obs["command"])])
         obj = self.objective
-        action = obj.action_head(obj.encoder(image, speed, command))[0].numpy()
+        device = next(obj.parameters()).device
+        image = torch.from_numpy(np.ascontiguousarray(obs["central"])).permute(2, 0, 1)[None].to(device)
+        speed = torch.as_tensor(np.asarray(obs["speed"], np.float32).reshape(1), device=device)
+        command = torch.tensor([int(obs["command"])], device=device)
+        action = obj.action_head(obj.encoder(image, speed, command))[0].float().cpu().numpy()
         return np.clip(action, [-1, 0, 0], [1, 1, 1]).astype(np.float32)
+
+
+class EndToEndAgent(PolicyAgent):
+    """CILRS-style baseline: a BC network drives directly (``model_ckpt``: an arl-train bc run)."""
+
+    def __init__(self, model_ckpt: str | None = None, threads: int = 1):
+        if not model_ckpt:
+            raise ConfigError("model_ckpt: agent=end_to_end needs an arl-train objective=bc run folder")
+        torch.set_num_threads(threads)
+        super().__init__(load_driving_objective(model_ckpt))

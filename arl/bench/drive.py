@@ -1,0 +1,63 @@
+"""``arl bench drive``: closed-loop driving throughput.
+
+Two figures: frames/s of a model-driven car (camera rendering plus one forward pass per
+frame, one core, untrained BC networks of each encoder), and the wall time of the whole
+ground-truth benchmark (2 towns x 3 tasks x 25 routes x 2 weather sets = 300 episodes),
+which renders nothing and runs in ``workers`` processes.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+
+def model_frames_per_s(encoder: str, frames: int, seed: int = 0) -> float:
+    import torch
+
+    from arl.config import build_plugin
+    from arl.drive.episode import make_env
+    from arl.drive.routes import route_spec
+    from arl.plugins.agents.end_to_end import PolicyAgent
+
+    torch.set_num_threads(1)
+    enc = build_plugin("encoders", {"name": encoder})
+    agent = PolicyAgent(build_plugin("objectives", {"name": "bc"}, enc).eval())
+    env = make_env("town01", "regular", agent.sensors)
+    obs, info = env.reset(seed=seed, options={"route": route_spec("town01", 0)})
+    t0 = time.perf_counter()
+    for _ in range(frames):
+        obs, _, terminated, truncated, info = env.step(agent.act(obs, info))
+        if terminated or truncated:
+            obs, info = env.reset(seed=seed, options={"route": route_spec("town01", 0)})
+    return frames / (time.perf_counter() - t0)
+
+
+def full_benchmark_s(workers: int = 2, routes: int = 25) -> dict:
+    from omegaconf import OmegaConf
+
+    from arl.config import conf_dir
+    from arl.drive.benchmark import TRAFFIC, Task, run_tasks
+
+    agent = OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml")
+    agent.affordances, agent.model_ckpt = "ground_truth", None
+    agent = OmegaConf.to_container(agent, resolve=True)
+    tasks = [Task(agent=agent, town=town, traffic=traffic, weather=weather, routes=list(range(routes)))
+             for town in ("town01", "town02") for traffic in TRAFFIC for weather in ("train", "new")]
+    t0 = time.perf_counter()
+    episodes = run_tasks(tasks, workers)
+    flat = [e for eps in episodes for e in eps]
+    # cpu_s / workers: the wall time the same run takes on that many idle cores
+    return {"seconds": time.perf_counter() - t0, "episodes": len(flat), "steps": sum(e.steps for e in flat),
+            "cpu_s": sum(e.cpu_s for e in flat), "cpu_s_per_worker": sum(e.cpu_s for e in flat) / workers}
+
+
+def run(encoders=("tiny", "resnet34"), frames: int = 200, repeats: int = 3, workers: int = 2, full: bool = True):
+    for encoder in encoders:
+        rates = [model_frames_per_s(encoder, frames, seed=r) for r in range(repeats)]
+        yield {"name": "drive_model", "encoder": encoder, "frames_per_s": statistics.median(rates),
+               "min": min(rates), "max": max(rates), "repeats": repeats, "frames": frames}
+    if full:
+        res = full_benchmark_s(workers)
+        yield {"name": "drive_ground_truth_benchmark", "workers": workers, **res,
+               "steps_per_s": res["steps"] / res["seconds"]}

@@ -1,0 +1,126 @@
+"""Driving tables in the layout of the paper's Tables 3 and 4.
+
+One row per technique (agent), and per condition (town + weather set) the success rate
+of each task (empty, regular, dense) and the traffic-light column (T.L.: % of lights
+passed that were crossed in red, over all three tasks), each as mean ± std over the
+repetitions of every run of that technique (seeds are separate runs and pool here).
+
+    >>> from arl.drive.report import driving_table, format_table
+    >>> rows = driving_table(["runs/drive/bc_seed0", "runs/drive/bc_seed1"])  # doctest: +SKIP
+    >>> print(format_table(rows, "markdown"))                                    # doctest: +SKIP
+    | Technique | town01 train: Empty | Regular | Dense | T.L. | town02 new: Empty | ...
+    | end_to_end (bc_seed0) | 91 ± 1 | 91 ± 4 | 68 ± 5 | 8 ± 1 | ...
+
+A run folder is any folder holding results.json, or a parent of such folders (one
+arl-drive call over several conditions writes one sub-folder per condition).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import statistics
+from pathlib import Path
+
+TASKS = ("empty", "regular", "dense")
+TOWN_ORDER = {"town01": 0, "town02": 1}
+WEATHER_ORDER = {"train": 0, "new": 1}
+
+
+def results_files(run_dirs) -> list[Path]:
+    found: list[Path] = []
+    for d in map(Path, run_dirs):
+        if (d / "results.json").exists():
+            found.append(d / "results.json")
+        else:
+            found += sorted(d.rglob("results.json"))
+    if not found:
+        raise FileNotFoundError(f"no results.json under {', '.join(map(str, run_dirs))} (arl-drive writes it)")
+    return found
+
+
+def technique(result: dict) -> str:
+    """How a row is named: ``label`` when the run set one, else the agent and its model."""
+    if result.get("label"):
+        return result["label"]
+    agent = result.get("agent", {})
+    name = agent.get("name", "?")
+    if agent.get("model_ckpt"):
+        return f"{name} ({Path(agent['model_ckpt']).name})"
+    return f"{name} ({agent['affordances']})" if agent.get("affordances") else name
+
+
+def _stat(values: list[float]) -> dict:
+    return {"mean": statistics.fmean(values) if values else None,
+            "std": statistics.pstdev(values) if len(values) > 1 else 0.0, "n": len(values)}
+
+
+def driving_table(run_dirs) -> list[dict]:
+    """Rows ``{"technique", "conditions": {"town01 train": {"empty": {mean, std, n}, ...,
+    "tl": {...}}}}``, techniques in the order first seen."""
+    cells: dict = {}
+    for path in results_files(run_dirs):
+        r = json.loads(path.read_text())
+        cond = f"{r['town']} {r['weather']}"
+        per = r.get("per_repetition", {"success_rate": [r["success_rate"]], "red_light_rate": [r["red_light_rate"]]})
+        c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in (*TASKS, "tl")})
+        c.setdefault(r["traffic"], []).extend(per["success_rate"])
+        c["tl"].extend(per["red_light_rate"])
+    return [{"technique": name, "conditions": {k: {t: _stat(v) for t, v in c.items()} for k, c in conds.items()}}
+            for name, conds in cells.items()]
+
+
+def _conditions(rows: list[dict]) -> list[str]:
+    conds = {c for r in rows for c in r["conditions"]}
+
+    def key(c):
+        town, weather = c.split(" ", 1)
+        return TOWN_ORDER.get(town, 9), town, WEATHER_ORDER.get(weather, 9), weather
+
+    return sorted(conds, key=key)
+
+
+def _cell(stat: dict | None, latex: bool = False) -> str:
+    if not stat or stat["mean"] is None:
+        return "-"
+    pm = r"$\pm$" if latex else "±"
+    return f"{stat['mean']:.0f} {pm} {stat['std']:.0f}"
+
+
+def format_table(rows: list[dict], fmt: str = "markdown") -> str:
+    """``markdown``, ``latex`` (a booktabs tabular as in the paper) or ``csv``."""
+    conds = _conditions(rows)
+    cols = [*TASKS, "tl"]
+    names = {"empty": "Empty", "regular": "Regular", "dense": "Dense", "tl": "T.L."}
+    if fmt == "csv":
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(["technique"] + [f"{c} {t} {s}" for c in conds for t in cols for s in ("mean", "std")])
+        for r in rows:
+            vals = []
+            for c in conds:
+                for t in cols:
+                    st = r["conditions"].get(c, {}).get(t)
+                    vals += ["" if not st or st["mean"] is None else round(st[k], 2) for k in ("mean", "std")]
+            w.writerow([r["technique"], *vals])
+        return buf.getvalue()
+    body = [[r["technique"]] + [_cell(r["conditions"].get(c, {}).get(t), fmt == "latex") for c in conds for t in cols]
+            for r in rows]
+    if fmt == "markdown":
+        head = ["Technique"] + [f"{c}: {names[t]}" if t == "empty" else names[t] for c in conds for t in cols]
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        return "\n".join(lines + ["| " + " | ".join(b) + " |" for b in body]) + "\n"
+    if fmt == "latex":
+        spec = "l" + ("c" + "cccc") * len(conds)
+        group = " & ".join(rf"& \multicolumn{{4}}{{c}}{{{c}}}" for c in conds)
+        sub = " & ".join("& " + " & ".join(names[t] for t in cols) for _ in conds)
+        lines = [rf"\begin{{tabular}}{{@{{}}{spec}@{{}}}}", r"\toprule", rf" {group} \\",
+                 rf"Technique {sub} \\", r"\midrule"]
+        for b in body:
+            cells = iter(b[1:])
+            parts = " & ".join("& " + " & ".join(next(cells) for _ in cols) for _ in conds)
+            name = b[0].replace("_", "\\_")
+            lines.append(rf"{name} {parts} \\")
+        return "\n".join(lines + [r"\bottomrule", r"\end{tabular}"]) + "\n"
+    raise ValueError(f"format '{fmt}' is not one of markdown, latex, csv")

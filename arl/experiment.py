@@ -1,0 +1,182 @@
+"""arl-experiment: one of the paper's experiments, end to end, as one resumable command.
+
+Each stage is run as the stage's own command (``arl-collect``, ``arl data subset``,
+``arl-train -m``, ``arl-probe -m``, ``arl-drive -m``, ``arl-report``), so that a
+Hydra launcher (``launcher=submitit_slurm``) sends the training and probing sweeps to
+a cluster unchanged, and so that what ran can be rerun by hand from the log. A stage
+whose outputs exist is not redone: rerunning the command after an interruption picks
+up where it stopped (arl-train itself resumes a half-trained encoder).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from arl.config import ConfigError, check_keys
+
+log = logging.getLogger("arl.experiment")
+TOP_LEVEL = {"task", "experiment", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
+             "probe", "drive", "report", "out_dir", "data_dir", "launcher", "workers", "dry_run"}
+
+
+class Runner:
+    """Runs stage commands, logging each (with its time) into the experiment folder."""
+
+    def __init__(self, out: Path, dry_run: bool):
+        self.out, self.dry_run = out, dry_run
+        self.log_path = out / "commands.log"
+        self.timings: dict[str, float] = {}
+
+    def __call__(self, stage: str, cmd: list[str]) -> None:
+        line = " ".join(shlex.quote(c) for c in cmd)
+        log.info("[%s] %s", stage, line)
+        with open(self.log_path, "a") as fh:
+            fh.write(f"# {stage}\n{line}\n")
+        if self.dry_run:
+            return
+        t0 = time.perf_counter()
+        proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        self.timings[stage] = self.timings.get(stage, 0.0) + time.perf_counter() - t0
+        if proc.returncode != 0:
+            tail = proc.stderr.strip().splitlines()[-1:] or ["(no output)"]
+            raise ConfigError(f"stage {stage} failed ({proc.returncode}): {tail[0]}  [command: {line}]")
+
+
+def _launcher(cfg) -> list[str]:
+    return [] if cfg.launcher in (None, "basic") else [f"hydra/launcher={cfg.launcher}"]
+
+
+def collect_datasets(cfg, run: Runner) -> dict[str, Path]:
+    paths = {}
+    for key, preset in cfg.datasets.items():
+        name = f"{cfg.scale.prefix}{preset}"
+        path = Path(cfg.data_dir) / name
+        paths[key] = path
+        if (path / "manifest.json").exists():
+            continue
+        run(f"collect {name}", ["arl-collect", f"dataset={name}", f"out_dir={path}", f"workers={cfg.workers}",
+                                "progress=false"])
+    return paths
+
+
+def labelled_subsets(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]:
+    """Labelled sets by scale.labels key: a number is a fraction of the source, 'Nh' hours."""
+    keys = cfg.labelled.labels
+    keys = [keys] if isinstance(keys, str) else list(keys)
+    src, out = data[cfg.labelled["from"]], {}
+    for key in keys:
+        size = str(cfg.scale.labels[key])
+        flag = ["--hours", size[:-1]] if size.endswith("h") else ["--fraction", size]
+        path = Path(cfg.data_dir) / f"{src.name}_labelled_{size}"
+        if not (path / "manifest.json").exists():
+            run(f"subset {key}", ["arl", "data", "subset", str(src), *flag, "--out", str(path), "--seed", "0"])
+        out[key] = path
+    return out
+
+
+def pretrain(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]:
+    """Encoders by row label; one arl-train multirun per pre-training dataset."""
+    s = cfg.scale
+    encoders, todo = {}, {}
+    for row in cfg.pretrain:
+        folder = Path(cfg.out_dir) / "pretrain" / row.data
+        if row.objective == "imagenet" and not s.imagenet:
+            log.info("row %s skipped: the %s encoder has no ImageNet weights", row.label, s.encoder)
+            continue
+        encoders[row.label] = folder / row.objective / "encoder.pt"
+        if not encoders[row.label].exists():
+            todo.setdefault(row.data, []).append(row.objective)
+    for key, objectives in todo.items():
+        run(f"pretrain {key}", [
+            "arl-train", "-m", f"objective={','.join(objectives)}", f"encoder={s.encoder}", f"trainer={s.trainer}",
+            f"trainer.max_steps={s.pretrain_steps}", f"data.batch_size={s.batch_size}", f"data.train={data[key]}",
+            f"data.num_workers={s.loader_workers}", f"data.cameras=[{','.join(s.cameras)}]",
+            f"++objective.lr_milestones=[{s.lr_halve_at}]", f"out_dir={Path(cfg.out_dir) / 'pretrain' / key}",
+            "hydra.sweep.subdir=${objective.name}", *_launcher(cfg)])
+    return encoders
+
+
+def probe(cfg, encoders: dict[str, Path], labelled: dict[str, Path], test: Path, run: Runner) -> dict[str, Path]:
+    """Probe runs by row name (one row per encoder and labelled set); seeds in subfolders."""
+    s, p = cfg.scale, cfg.probe
+    rows = {}
+    for key, labels in labelled.items():
+        for label, ckpt in encoders.items():
+            row = label if len(labelled) == 1 else f"{label} {key.replace('_', ' ')} labels"
+            folder = Path(cfg.out_dir) / "probe" / row.replace(" ", "_")
+            rows[row] = folder
+            seeds = [seed for seed in p.seeds if not (folder / f"seed{seed}" / "metrics.json").exists()]
+            if not seeds:
+                continue
+            run(f"probe {row}", [
+                "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}", f"mode={p.mode}",
+                f"data.train={labels}", f"data.test={test}", f"steps={s.probe_steps[p.mode]}",
+                f"batch_size={s.probe_batch_size}", f"label={row}", f"trainer={s.trainer}",
+                f"data.num_workers={s.loader_workers}", f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}",
+                "progress=false", *_launcher(cfg)])
+    return rows
+
+
+def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> list[tuple[str, list[str]]]:
+    """(row name, arl-drive arguments): an affordance driver per fine-tuned probe run, and
+    the end-to-end driver of a BC pre-training run when asked for."""
+    agents = []
+    for row, folder in probes.items():
+        agents.append((row, ["agent=affordances", "affordances=model",
+                             f"model_ckpt={folder / f'seed{cfg.probe.seeds[0]}'}"]))
+    for extra in cfg.drive.get("end_to_end", []):
+        agents.append((f"{extra} end_to_end", ["agent=end_to_end",
+                                               f"model_ckpt={Path(encoders[extra]).parent}"]))
+    return agents
+
+
+def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) -> Path:
+    """One arl-drive multirun over the tasks per (agent, condition)."""
+    root, d = Path(cfg.out_dir) / "drive", cfg.drive
+    for label, args in drive_agents(cfg, encoders, probes):
+        for cond in d.conditions:
+            folder = root / label.replace(" ", "_") / f"{cond.town}_{cond.weather}"
+            if all((folder / task / "results.json").exists() for task in d.tasks):
+                continue
+            run(f"drive {label} {cond.town} {cond.weather}", [
+                "arl-drive", "-m", f"traffic={','.join(d.tasks)}", *args, f"town={cond.town}",
+                f"weather={cond.weather}", f"routes={cfg.scale.routes}", f"repetitions={cfg.scale.repetitions}",
+                f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
+                "progress=false",
+                *_launcher(cfg)])
+    return root
+
+
+def run(cfg: DictConfig, out: Path) -> dict:
+    check_keys(cfg, TOP_LEVEL, "")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    runner = Runner(out, bool(cfg.dry_run))
+    t0 = time.perf_counter()
+    data = collect_datasets(cfg, runner)
+    test = data.get(cfg.test) if cfg.test else None
+    results, probes = None, {}
+    encoders = pretrain(cfg, data, runner) if cfg.pretrain else {}
+    if cfg.probe:
+        probes = probe(cfg, encoders, labelled_subsets(cfg, data, runner), test, runner)
+        results = Path(cfg.out_dir) / "probe"
+    if cfg.drive:
+        results = drive(cfg, encoders, probes, runner)
+    report = Path(cfg.report.dir)
+    if results is not None and not cfg.dry_run:
+        runner("report", ["arl-report", f"runs={results}", f"title={cfg.title}", f"name={cfg.name}_{cfg.scale.name}",
+                          f"out_dir={report}"])
+    summary = {"experiment": cfg.name, "scale": cfg.scale.name, "seconds": time.perf_counter() - t0,
+               "stage_seconds": runner.timings, "report": str(report),
+               "command": " ".join(shlex.quote(a) for a in ["arl-experiment", *sys.argv[1:]])}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    log.info("%s done in %.0f s; tables in %s", cfg.name, summary["seconds"], report)
+    return summary

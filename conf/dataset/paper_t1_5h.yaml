@@ -1,0 +1,10 @@
+# @package _global_
+# 5 h of expert driving in town01 (Table 4's smallest pre-training set)
+town: town01
+policy: expert
+episodes: 360
+frames_per_episode: 1000
+weather: train
+cameras: [central, left, right]
+traffic: regular
+episodes_per_shard: 4

@@ -1,0 +1,16 @@
+# @package _global_
+# Table 1: linear probes on encoders pre-trained on 50 h of expert driving in town01,
+# 1 % labels, tested in town02, 3 seeds.
+name: table1_linear_probe
+title: "Table 1: linear probes (1% labels), test in town02"
+datasets: {expert: t1_50h, test: t2_test_1h}
+pretrain:
+  - {label: none, objective: none, data: expert}
+  - {label: imagenet, objective: imagenet, data: expert}
+  - {label: stdim, objective: stdim, data: expert}
+  - {label: forward, objective: forward, data: expert}
+  - {label: inverse, objective: inverse, data: expert}
+  - {label: bc, objective: bc, data: expert}
+labelled: {from: expert, labels: one_percent}
+test: test
+probe: {mode: linear, seeds: [0, 1, 2]}

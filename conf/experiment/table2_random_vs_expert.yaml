@@ -1,0 +1,17 @@
+# @package _global_
+# Table 2: the same objectives pre-trained on 20 h of expert against 20 h of random
+# driving; linear probes with 1 % labels of the expert data, tested in town02.
+name: table2_random_vs_expert
+title: "Table 2: expert against random pre-training data (20 h), linear probes, test in town02"
+datasets: {expert: t1_20h, random: t1_20h_random, test: t2_test_1h}
+pretrain:
+  - {label: none, objective: none, data: expert}
+  - {label: stdim, objective: stdim, data: expert}
+  - {label: stdim random, objective: stdim, data: random}
+  - {label: forward, objective: forward, data: expert}
+  - {label: forward random, objective: forward, data: random}
+  - {label: inverse, objective: inverse, data: expert}
+  - {label: inverse random, objective: inverse, data: random}
+labelled: {from: expert, labels: one_percent}
+test: test
+probe: {mode: linear, seeds: [0, 1, 2]}

@@ -1,0 +1,19 @@
+# @package _global_
+# Table 3: encoders fine-tuned with 10 % labels drive with the affordance controller in
+# the NoCrash-style benchmark: training town (training weathers) and new town (new weathers).
+name: table3_driving
+title: "Table 3: driving success (%) after fine-tuning with 10% labels"
+datasets: {expert: t1_50h, test: t1_test_1h}
+pretrain:
+  - {label: none, objective: none, data: expert}
+  - {label: imagenet, objective: imagenet, data: expert}
+  - {label: stdim, objective: stdim, data: expert}
+  - {label: forward, objective: forward, data: expert}
+  - {label: inverse, objective: inverse, data: expert}
+  - {label: bc, objective: bc, data: expert}
+labelled: {from: expert, labels: ten_percent}
+test: test
+probe: {mode: finetune, seeds: [0]}
+drive:
+  tasks: [empty, regular, dense]
+  conditions: [{town: town01, weather: train}, {town: town02, weather: new}]

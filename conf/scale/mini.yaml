@@ -1,0 +1,20 @@
+# CPU scale: the tiny encoder, the mini_* datasets, short schedules (2 CPU cores)
+name: mini
+prefix: mini_
+encoder: tiny
+imagenet: false       # the tiny encoder has no ImageNet weights: that row is left out
+trainer: cpu
+pretrain_steps: 300
+lr_halve_at: 225      # at 3/4 of the schedule, as the paper's 75k of 100k
+batch_size: 64
+cameras: [central, left, right]
+loader_workers: 1
+labels:               # the labelled share of the pre-training data; the paper's 1 % of
+  one_percent: 0.2    # 50 h is 36,000 frames, 1 % of a mini set would be 60
+  ten_percent: 0.5
+  half_hour: 0.2      # Table 4's 0.5 h and 5 h of labels, at mini scale
+  five_hours: 0.5
+probe_steps: {linear: 20000, finetune: 300}
+probe_batch_size: 120
+routes: 10
+repetitions: 1

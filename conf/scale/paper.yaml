@@ -1,0 +1,21 @@
+# the paper's scale: ResNet34 with ImageNet start for the baseline, 50 h of data,
+# 100k iterations; needs a GPU (trainer=gpu) and the paper_* datasets
+name: paper
+prefix: paper_
+encoder: resnet34
+imagenet: true
+trainer: gpu
+pretrain_steps: 100000
+lr_halve_at: 75000
+batch_size: 120
+cameras: [central, left, right]
+loader_workers: 8
+labels:
+  one_percent: 0.01
+  ten_percent: 0.1
+  half_hour: 0.5h
+  five_hours: 5h
+probe_steps: {linear: 20000, finetune: 100000}
+probe_batch_size: 120
+routes: 25
+repetitions: 3

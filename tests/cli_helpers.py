@@ -1,0 +1,17 @@
+"""Running console scripts as a user would (a module of its own: tests/sim has a conftest too)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+
+def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None, check: bool = True):
+    """Run a console script as a user would, in a fresh process."""
+    full_env = {**os.environ, **(env or {})}
+    proc = subprocess.run(list(args), cwd=cwd, env=full_env, capture_output=True, text=True, timeout=600)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
+    return proc
+

@@ -1,0 +1,48 @@
+"""The affordance agent's model mode, with a stand-in of arl.probe's AffordanceModel."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from arl.config import ConfigError
+from arl.drive.agent import Agent, build_agent
+
+
+class FakeModel:
+    """AffordanceModel's predict interface: batch in, one array per affordance out."""
+
+    calls: list = []
+
+    def predict(self, images, speed, command):
+        FakeModel.calls.append((images.shape, images.dtype, speed.tolist(), command.tolist()))
+        return {"pedestrian_hazard": np.array([0]), "vehicle_hazard": np.array([1]), "red_light": np.array([0]),
+                "relative_angle": np.array([0.1], np.float32)}
+
+
+def test_model_mode_drives_on_predictions(monkeypatch, gt_agent_cfg):
+    import arl.probe.model
+
+    loaded = []
+    monkeypatch.setattr(arl.probe.model.AffordanceModel, "load", classmethod(lambda cls, d: loaded.append(d)
+                                                                            or FakeModel()))
+    agent = build_agent({**gt_agent_cfg, "affordances": "model", "model_ckpt": "runs/probe"})
+    assert isinstance(agent, Agent) and agent.sensors == ["central"] and loaded == ["runs/probe"]
+    obs = {"central": np.zeros((88, 200, 3), np.uint8), "speed": np.array([3.0], np.float32), "command": 2}
+    truth = {"affordances": dict.fromkeys(("pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"), 0)}
+    action = agent.act(obs, truth)
+    assert FakeModel.calls[-1] == ((1, 88, 200, 3), np.uint8, [3.0], [2])
+    assert action.tolist() == [0.0, 0.0, 1.0]  # the predicted vehicle hazard, not the ground truth
+    assert agent.last_affordances == {"pedestrian_hazard": 0, "vehicle_hazard": 1, "red_light": 0,
+                                      "relative_angle": pytest.approx(0.1)}
+
+
+def test_agent_config_errors_are_named(gt_agent_cfg):
+    with pytest.raises(ConfigError, match="affordances: 'lidar' is not one of ground_truth, model"):
+        build_agent({**gt_agent_cfg, "affordances": "lidar"})
+    with pytest.raises(ConfigError, match="model_ckpt: affordances=model needs an arl-probe run folder"):
+        build_agent({**gt_agent_cfg, "affordances": "model"})
+    with pytest.raises(ConfigError, match="agent.lateral.kq: unknown key"):
+        build_agent({**gt_agent_cfg, "lateral": {"kq": 1.0}})
+    with pytest.raises(ConfigError, match="agent.gains: unknown key"):
+        build_agent({**gt_agent_cfg, "gains": 1})

@@ -1,0 +1,83 @@
+"""The benchmark's routes, seeds and files, and the ground-truth agent in dense traffic."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+from omegaconf import OmegaConf
+
+from arl.config import ConfigError, conf_dir
+from arl.drive.benchmark import Task, run_tasks
+from arl.drive.routes import ROUTES_PER_TOWN, select_routes, town_routes
+
+
+def test_routes_are_fixed_and_long():
+    first = {town: town_routes(town) for town in ("town01", "town02")}
+    town_routes.cache_clear()
+    for town, at_least in (("town01", 680.0), ("town02", 465.0)):
+        routes = town_routes(town)
+        assert routes == first[town]  # drawn again, the same
+        assert len(routes) == ROUTES_PER_TOWN and len(set(routes)) == ROUTES_PER_TOWN
+        assert min(r[3] for r in routes) >= at_least
+
+
+def test_ground_truth_agent_succeeds_in_dense_traffic(gt_agent_cfg):
+    task = Task(agent=gt_agent_cfg, town="town01", traffic="dense", routes=[0, 1, 2], max_route_m=150.0)
+    (episodes,) = run_tasks([task])
+    assert [e.outcome for e in episodes] == ["success"] * 3
+    assert all(e.red_lights_crossed == 0 for e in episodes)
+    assert [e.weather for e in episodes] == ["clear_noon", "wet_noon", "hard_rain_noon"]  # weathers cycle
+
+
+def test_results_do_not_depend_on_workers(gt_agent_cfg):
+    task = Task(agent=gt_agent_cfg, town="town02", traffic="regular", routes=[3, 4], repetitions=2,
+                max_route_m=80.0)
+    one = [(e.outcome, e.steps, e.seed) for e in run_tasks([task], workers=1)[0]]
+    two = [(e.outcome, e.steps, e.seed) for e in run_tasks([task], workers=2)[0]]
+    assert one == two
+    assert len({s for _, _, s in one}) == 4  # every (route, repetition) has its own seed
+
+
+def test_bad_routes_and_towns_are_named():
+    with pytest.raises(ConfigError, match=r"routes 0\.\.24, not 25"):
+        select_routes("town01", route=25)
+    with pytest.raises(ConfigError, match="routes: must be 1..25"):
+        select_routes("town01", routes=40)
+    with pytest.raises(ConfigError, match="town: 'town9' does not exist; towns: town01, town02"):
+        run_tasks([Task(agent={"name": "affordances"}, town="town9")])
+
+
+def test_results_files(tmp_path, gt_agent_cfg):
+    from arl.drive.run import run
+
+    cfg = OmegaConf.load(f"{conf_dir()}/drive.yaml")
+    cfg.pop("defaults")
+    cfg.agent = gt_agent_cfg
+    cfg.merge_with({"traffic": "empty", "routes": 2, "repetitions": 2, "workers": 1, "progress": False,
+                    "out_dir": str(tmp_path), "max_route_m": 60})
+    (res,) = run(cfg, tmp_path)
+    saved = json.loads((tmp_path / "results.json").read_text())
+    assert saved == json.loads(json.dumps(res))
+    assert saved["episodes"] == 4 and saved["success_rate"] == 100.0
+    assert saved["per_repetition"]["success_rate"] == [100.0, 100.0]
+    assert saved["collisions"] == {"vehicle": 0, "pedestrian": 0, "static": 0} and saved["timeouts"] == 0
+    assert {"town", "traffic", "weather", "agent", "red_light_rate", "route_completion"} <= set(saved)
+    rows = list(csv.DictReader(open(tmp_path / "episodes.csv")))
+    assert [(r["route"], r["repetition"], r["outcome"]) for r in rows] == \
+        [("0", "0", "success"), ("1", "0", "success"), ("0", "1", "success"), ("1", "1", "success")]
+    assert {"weather", "seed", "red_lights_crossed", "lights_passed", "route_length_m", "completion",
+            "time_s"} <= set(rows[0])
+
+
+def test_ground_truth_video_renders_cameras_only_for_the_video(tmp_path, gt_agent_cfg):
+    from arl.drive.benchmark import _worker_state
+
+    task = Task(agent=gt_agent_cfg, town="town01", traffic="empty", routes=[0], max_route_m=20.0, max_steps=40,
+                video_dir=str(tmp_path))
+    env, agent = _worker_state(task)
+    assert agent.sensors == [] and env.sensor_names == ["central", "bev"]
+    (episodes,) = run_tasks([task])
+    (gif,) = tmp_path.glob("town01_empty_clear_noon_r00_k0_*.gif")
+    assert gif.stat().st_size > 1000 and episodes[0].steps == 40

@@ -1,0 +1,80 @@
+"""arl-drive and the training callback as users run them, with a tiny BC model."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+import torch
+from PIL import Image
+
+from arl.config import ConfigError
+from arl.plugins.agents.end_to_end import load_driving_objective
+from cli_helpers import run_cli
+
+SHORT = ["routes=1", "max_route_m=30", "max_steps=30", "traffic=empty", "workers=1", "progress=false"]
+
+
+@pytest.fixture(scope="module")
+def bc_run(frames_data, tmp_path_factory) -> Path:
+    """A tiny BC model, trained with the driving callback on (2 short routes every 5 steps)."""
+    out = tmp_path_factory.mktemp("bc") / "run"
+    run_cli("arl-train", "objective=bc", "encoder=tiny", "debug=default", f"data.train={frames_data}",
+            f"out_dir={out}", "callbacks=driving", "callbacks.driving.every_n_steps=5",
+            "callbacks.driving.routes=2", "callbacks.driving.max_route_m=30", "callbacks.driving.max_steps=20",
+            "callbacks.driving.traffic=empty")
+    return out
+
+
+def test_the_callback_logs_driving_metrics(bc_run):
+    rows = [r for path in sorted((bc_run / "logs").glob("version_*/metrics.csv")) for r in csv.DictReader(open(path))]
+    drive = [r for r in rows if r.get("drive/success_rate")]
+    assert [int(r["step"]) for r in drive] == [5, 10]
+    for r in drive:
+        assert 0 <= float(r["drive/success_rate"]) <= 100 and float(r["drive/route_completion"]) >= 0
+        assert "drive/collisions_vehicle" in r and "drive/red_light_rate" in r
+
+
+def test_end_to_end_agent_drives_from_a_checkpoint_with_video(bc_run, tmp_path):
+    out = tmp_path / "drive"
+    run_cli("arl-drive", "agent=end_to_end", f"model_ckpt={bc_run}", "video=true", f"out_dir={out}", *SHORT)
+    res = json.loads((out / "results.json").read_text())
+    assert res["episodes"] == 1 and res["agent"]["name"] == "end_to_end"
+    (row,) = list(csv.DictReader(open(out / "episodes.csv")))
+    assert row["outcome"] in ("success", "collision_vehicle", "collision_pedestrian", "collision_static",
+                              "timeout", "off_route")
+    (gif,) = (out / "videos").glob("*.gif")
+    with Image.open(gif) as im:
+        assert im.n_frames > 1 and im.width == 200 + 176  # camera beside the bev
+
+
+def test_wrong_checkpoint_kinds_are_named(bc_run, tmp_path):
+    probe = tmp_path / "probe"
+    probe.mkdir()
+    (probe / "affordance_model.yaml").write_text("encoder: {name: tiny}\n")
+    proc = run_cli("arl-drive", "agent=end_to_end", f"model_ckpt={probe}", f"out_dir={tmp_path / 'a'}", *SHORT,
+                   check=False)
+    assert proc.returncode == 2 and "is an arl-probe run" in proc.stderr and "Traceback" not in proc.stderr
+
+    ckpt = torch.load(bc_run / "checkpoints" / "last.ckpt", weights_only=True)
+    ckpt["arl_config"]["objective"] = {"name": "inverse"}
+    (tmp_path / "inv" / "checkpoints").mkdir(parents=True)
+    torch.save(ckpt, tmp_path / "inv" / "checkpoints" / "last.ckpt")
+    with pytest.raises(ConfigError, match="objective=inverse checkpoint, which predicts no actions; "
+                                          "expected objective=bc"):
+        load_driving_objective(tmp_path / "inv")
+    with pytest.raises(ConfigError, match="last.ckpt does not exist"):
+        load_driving_objective(tmp_path)
+
+
+def test_unknown_town_route_and_key_are_named(tmp_path):
+    proc = run_cli("arl-drive", "town=town7", "route=3", f"out_dir={tmp_path / 'a'}", check=False)
+    assert proc.returncode == 2 and "town: 'town7' does not exist; towns: town01, town02" in proc.stderr
+    proc = run_cli("arl-drive", "route=25", f"out_dir={tmp_path / 'b'}", check=False)
+    assert proc.returncode == 2 and "route: town01 has routes 0..24, not 25" in proc.stderr
+    proc = run_cli("arl-drive", "+agent.lateral.kq=1", f"out_dir={tmp_path / 'c'}", check=False)
+    assert proc.returncode == 2 and "agent.lateral.kq: unknown key" in proc.stderr
+    proc = run_cli("arl-drive", "+speed=3", f"out_dir={tmp_path / 'd'}", check=False)
+    assert proc.returncode == 2 and "speed: unknown key" in proc.stderr

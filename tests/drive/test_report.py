@@ -1,0 +1,57 @@
+"""Driving tables from results.json files: grouping, mean ± std, the three formats."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from arl.drive.report import driving_table, format_table
+
+
+def _run(root, name, town, weather, traffic, success, red, agent=None):
+    d = root / name
+    d.mkdir(parents=True)
+    (d / "results.json").write_text(json.dumps({
+        "town": town, "weather": weather, "traffic": traffic, "success_rate": sum(success) / len(success),
+        "red_light_rate": sum(red) / len(red), "agent": agent or {"name": "end_to_end", "model_ckpt": "runs/bc"},
+        "per_repetition": {"success_rate": success, "red_light_rate": red}}))
+    return d
+
+
+@pytest.fixture
+def runs(tmp_path):
+    dirs = [_run(tmp_path, f"s{seed}_{t}", "town01", "train", t, [80.0 + seed * 10], [10.0 + seed * 2])
+            for seed in (0, 1) for t in ("empty", "regular", "dense")]
+    # one call over two conditions: a parent of sub-folders
+    _run(tmp_path / "gt", "town02_dense_new", "town02", "new", "dense", [60.0, 70.0], [0.0, 0.0],
+         agent={"name": "affordances", "affordances": "ground_truth", "model_ckpt": None})
+    return dirs, tmp_path / "gt"
+
+
+def test_rows_pool_seeds_and_repetitions(runs):
+    dirs, gt = runs
+    rows = driving_table([*dirs, gt])
+    assert [r["technique"] for r in rows] == ["end_to_end (bc)", "affordances (ground_truth)"]
+    cell = rows[0]["conditions"]["town01 train"]
+    assert cell["dense"] == {"mean": 85.0, "std": 5.0, "n": 2}
+    assert cell["tl"]["mean"] == 11.0 and cell["tl"]["n"] == 6  # all three tasks' lights
+    assert rows[1]["conditions"]["town02 new"]["dense"]["mean"] == 65.0
+
+
+def test_formats(runs):
+    dirs, gt = runs
+    rows = driving_table([*dirs, gt])
+    md = format_table(rows, "markdown").splitlines()
+    assert md[0].startswith("| Technique | town01 train: Empty | Regular | Dense | T.L. | town02 new: Empty |")
+    assert "| end_to_end (bc) | 85 ± 5 | 85 ± 5 | 85 ± 5 | 11 ± 1 | - | - | - | - |" == md[2]
+    tex = format_table(rows, "latex")
+    assert r"\multicolumn{4}{c}{town01 train}" in tex and r"end\_to\_end (bc) & 85 $\pm$ 5" in tex
+    csv_lines = format_table(rows, "csv").splitlines()
+    assert csv_lines[0].startswith("technique,town01 train empty mean,town01 train empty std")
+    assert csv_lines[1].startswith("end_to_end (bc),85.0,5.0")
+
+
+def test_no_results_is_an_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no results.json"):
+        driving_table([tmp_path])

@@ -1,0 +1,47 @@
+"""arl-experiment: every experiment config composes at both scales into real stage commands."""
+
+from pathlib import Path
+
+import pytest
+
+from arl.config import conf_dir
+
+from cli_helpers import run_cli
+
+EXPERIMENTS = sorted(p.stem for p in (Path(conf_dir()) / "experiment").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("scale", ["mini", "paper"])
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_experiment_composes_its_stages(experiment, scale, tmp_path):
+    out = tmp_path / "exp"
+    run_cli("arl-experiment", f"experiment={experiment}", f"scale={scale}", "dry_run=true",
+            f"out_dir={out}", f"data_dir={tmp_path / 'data'}")
+    commands = (out / "commands.log").read_text()
+    assert f"dataset={'mini_' if scale == 'mini' else 'paper_'}" in commands
+    assert "arl-train -m" in commands or "arl-drive -m" in commands
+    encoder = "tiny" if scale == "mini" else "resnet34"
+    if "arl-train" in commands:
+        assert f"encoder={encoder}" in commands
+    if scale == "mini":
+        assert "objective=imagenet" not in commands.replace("objective=imagenet,", "")
+
+
+def test_experiment_keys_are_strict(tmp_path):
+    proc = run_cli("arl-experiment", "experiment=quickstart", "dry_run=true", f"out_dir={tmp_path}",
+                   "+pretrian=[]", check=False)
+    assert proc.returncode == 2 and "pretrian: unknown key" in proc.stderr
+
+
+@pytest.mark.slow
+def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
+    out, data = tmp_path / "exp", tmp_path / "data"
+    common = ["experiment=quickstart", f"out_dir={out}", f"data_dir={data}", "scale.pretrain_steps=20",
+              "scale.probe_steps.linear=200", "datasets.expert=t1_test_1h"]
+    run_cli("arl-experiment", *common)
+    table = (out / "report" / "quickstart_mini.md").read_text()
+    assert "| No pre-training |" in table and "| Behaviour Cloning |" in table
+    proc = run_cli("arl-experiment", *common)
+    logged = proc.stdout + proc.stderr
+    assert "[collect" not in logged and "[pretrain" not in logged and "[probe" not in logged  # nothing redone
+    assert "[report]" in logged
