@@ -172,7 +172,8 @@ def run(cfg: DictConfig, out: Path) -> dict:
         results = drive(cfg, encoders, probes, runner)
     report = Path(cfg.report.dir)
     if results is not None and not cfg.dry_run:
-        runner("report", ["arl-report", f"runs={results}", f"title={cfg.title}", f"name={cfg.name}_{cfg.scale.name}",
+        title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
+        runner("report", ["arl-report", f"runs={results}", f"title='{title}'", f"name={cfg.name}_{cfg.scale.name}",
                           f"out_dir={report}"])
     summary = {"experiment": cfg.name, "scale": cfg.scale.name, "seconds": time.perf_counter() - t0,
                "stage_seconds": runner.timings, "report": str(report),

@@ -3,6 +3,7 @@
 import json
 import os
 
+import pytest
 import torch
 import torch.distributed as dist
 import torch.multiprocessing as mp
@@ -24,6 +25,7 @@ def _rank_main(rank, world, data, port, out):
         dist.destroy_process_group()
 
 
+@pytest.mark.slow
 def test_two_ranks_see_each_sample_once(frames_data, tmp_path):
     port = 29500 + os.getpid() % 1000
     mp.start_processes(_rank_main, args=(2, str(frames_data), port, str(tmp_path)), nprocs=2,

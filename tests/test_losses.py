@@ -2,11 +2,17 @@
 
 import math
 
+import pytest
 import torch
 
 from arl.nn.losses import BCLoss, ForwardLoss, SpatialInfoNCE, STDIMLoss, WeightedL1
 
-torch.manual_seed(0)
+
+
+@pytest.fixture(autouse=True)
+def _seeded():
+    """Each test draws its own tensors: the suite's order must not change them."""
+    torch.manual_seed(0)
 
 
 def test_weighted_l1_matches_loop():
@@ -51,9 +57,9 @@ def test_spatial_infonce_matches_reference():
 
 
 def test_infonce_prefers_matching_pairs():
-    x = torch.randn(6, 2, 8)
-    matched = SpatialInfoNCE()(x * 5, x * 5)
-    shuffled = SpatialInfoNCE()(x * 5, x.roll(1, 0) * 5)
+    x = torch.nn.functional.normalize(torch.randn(6, 2, 8), dim=-1) * 4  # the match scores highest
+    matched = SpatialInfoNCE()(x, x)
+    shuffled = SpatialInfoNCE()(x, x.roll(1, 0))
     assert matched < 0.1 < shuffled
 
 

@@ -65,7 +65,7 @@ def _steps(objective, data, steps=2, batch_size=4):
     return losses, changed
 
 
-@pytest.mark.parametrize("encoder", ENCODERS)
+@pytest.mark.parametrize("encoder", [pytest.param(e, marks=pytest.mark.slow) if e in BIG else e for e in ENCODERS])
 @pytest.mark.parametrize("objective", OBJECTIVES)
 def test_objective_trains_encoder(objective, encoder, frames_data, tmp_path, monkeypatch):
     torch.manual_seed(0)
