@@ -37,7 +37,7 @@ def test_experiment_keys_are_strict(tmp_path):
 def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     out, data = tmp_path / "exp", tmp_path / "data"
     common = ["experiment=quickstart", f"out_dir={out}", f"data_dir={data}", "scale.pretrain_steps=20",
-              "scale.probe_steps.linear=200", "datasets.expert=t1_test_1h"]
+              "scale.probe_steps.linear=200", "datasets.expert=t1_test_1h", "scale.cameras=[central]"]
     run_cli("arl-experiment", *common)
     table = (out / "report" / "quickstart_mini.md").read_text()
     assert "| No pre-training |" in table and "| Behaviour Cloning |" in table
