@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import logging
 import multiprocessing as mp
-import os
 import threading
 import time
 from dataclasses import asdict, dataclass, field
@@ -24,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.config import ConfigError, check_keys
 from arl.data import tar
-from arl.data.format import CAMERAS, DatasetError, read_manifest
+from arl.data.format import CAMERAS, DatasetError
 from arl.data.writer import LabelStats, atomic_write_bytes, sha256_of, write_manifest, write_shard
 from arl.sim.scene import NEW_WEATHERS, TRAIN_WEATHERS, WEATHERS
 

@@ -18,7 +18,7 @@ import torch
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import ConfigError, check_keys, to_kwargs
+from arl.config import ConfigError, check_keys
 from arl.data.datamodule import ShardDataModule
 from arl.data.format import read_manifest
 from arl.nn.load import encoder_spec, load_encoder
