@@ -10,6 +10,7 @@ up where it stopped (arl-train itself resumes a half-trained encoder).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import shlex
@@ -24,7 +25,7 @@ from arl.config import ConfigError, check_keys
 
 log = logging.getLogger("arl.experiment")
 TOP_LEVEL = {"task", "experiment", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
-             "probe", "drive", "report", "out_dir", "data_dir", "launcher", "workers", "dry_run"}
+             "probe", "drive", "report", "out_dir", "data_dir", "pretrain_dir", "launcher", "workers", "dry_run"}
 
 
 class Runner:
@@ -48,6 +49,10 @@ class Runner:
         if proc.returncode != 0:
             tail = proc.stderr.strip().splitlines()[-1:] or ["(no output)"]
             raise ConfigError(f"stage {stage} failed ({proc.returncode}): {tail[0]}  [command: {line}]")
+
+
+def _hydra_value(value) -> str:
+    return "null" if value is None else str(value)
 
 
 def _launcher(cfg) -> list[str]:
@@ -82,25 +87,37 @@ def labelled_subsets(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]
     return out
 
 
+def _args_hash(args: list[str]) -> str:
+    return hashlib.sha256("\n".join(sorted(args)).encode()).hexdigest()[:10]
+
+
 def pretrain(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]:
-    """Encoders by row label; one arl-train multirun per pre-training dataset."""
+    """Encoders by row label; one arl-train multirun per pre-training dataset.
+
+    Encoders live in ``pretrain_dir``, shared between experiments, in a folder named
+    after the dataset and a hash of the training arguments: Tables 1, 3 and 4 pre-train
+    the same encoders on the same data, and each is trained once.
+    """
     s = cfg.scale
-    encoders, todo = {}, {}
+    encoders, todo, folders = {}, {}, {}
     for row in cfg.pretrain:
-        folder = Path(cfg.out_dir) / "pretrain" / row.data
         if row.objective == "imagenet" and not s.imagenet:
             log.info("row %s skipped: the %s encoder has no ImageNet weights", row.label, s.encoder)
             continue
+        if row.data not in folders:
+            args = [f"encoder={s.encoder}", f"trainer={s.trainer}", f"trainer.max_steps={s.pretrain_steps}",
+                    f"data.batch_size={s.batch_size}", f"data.train={data[row.data]}",
+                    f"data.num_workers={s.loader_workers}", f"data.cameras=[{','.join(s.cameras)}]",
+                    f"++objective.lr_milestones=[{s.lr_halve_at}]"]
+            folders[row.data] = (Path(cfg.pretrain_dir) / f"{data[row.data].name}_{_args_hash(args)}", args)
+        folder, _ = folders[row.data]
         encoders[row.label] = folder / row.objective / "encoder.pt"
-        if not encoders[row.label].exists():
+        if not encoders[row.label].exists() and row.objective not in todo.get(row.data, []):
             todo.setdefault(row.data, []).append(row.objective)
     for key, objectives in todo.items():
-        run(f"pretrain {key}", [
-            "arl-train", "-m", f"objective={','.join(objectives)}", f"encoder={s.encoder}", f"trainer={s.trainer}",
-            f"trainer.max_steps={s.pretrain_steps}", f"data.batch_size={s.batch_size}", f"data.train={data[key]}",
-            f"data.num_workers={s.loader_workers}", f"data.cameras=[{','.join(s.cameras)}]",
-            f"++objective.lr_milestones=[{s.lr_halve_at}]", f"out_dir={Path(cfg.out_dir) / 'pretrain' / key}",
-            "hydra.sweep.subdir=${objective.name}", *_launcher(cfg)])
+        folder, args = folders[key]
+        run(f"pretrain {key}", ["arl-train", "-m", f"objective={','.join(objectives)}", *args, f"out_dir={folder}",
+                                "hydra.sweep.subdir=${objective.name}", *_launcher(cfg)])
     return encoders
 
 
@@ -148,11 +165,31 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
                 continue
             run(f"drive {label} {cond.town} {cond.weather}", [
                 "arl-drive", "-m", f"traffic={','.join(d.tasks)}", *args, f"town={cond.town}",
-                f"weather={cond.weather}", f"routes={cfg.scale.routes}", f"repetitions={cfg.scale.repetitions}",
+                f"weather={cond.weather}", f"routes={cfg.scale.routes}", f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
+                f"repetitions={cfg.scale.repetitions}",
                 f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
                 "progress=false",
                 *_launcher(cfg)])
     return root
+
+
+def _summary(path: Path, cfg, seconds: float, timings: dict[str, float], report: Path) -> dict:
+    """Adds this invocation to the experiment's summary: a resumed run keeps the stage
+    times of the invocations before it, so ``seconds`` is the whole experiment's time."""
+    old = json.loads(path.read_text()) if path.exists() else {}
+    if old.get("scale") not in (None, cfg.scale.name):  # another scale in the same folder: start over
+        old = {}
+    stages = dict(old.get("stage_seconds", {}))
+    for stage, t in timings.items():
+        stages[stage] = stages.get(stage, 0.0) + t
+    invocations = [*old.get("invocations", []), {
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(time.time() - seconds)),
+        "seconds": seconds, "stages": sorted(timings),
+        "command": " ".join(shlex.quote(a) for a in ["arl-experiment", *sys.argv[1:]])}]
+    summary = {"experiment": cfg.name, "scale": cfg.scale.name, "seconds": sum(i["seconds"] for i in invocations),
+               "stage_seconds": stages, "report": str(report), "invocations": invocations}
+    path.write_text(json.dumps(summary, indent=1))
+    return summary
 
 
 def run(cfg: DictConfig, out: Path) -> dict:
@@ -175,9 +212,7 @@ def run(cfg: DictConfig, out: Path) -> dict:
         title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
         runner("report", ["arl-report", f"runs={results}", f"title='{title}'", f"name={cfg.name}_{cfg.scale.name}",
                           f"out_dir={report}"])
-    summary = {"experiment": cfg.name, "scale": cfg.scale.name, "seconds": time.perf_counter() - t0,
-               "stage_seconds": runner.timings, "report": str(report),
-               "command": " ".join(shlex.quote(a) for a in ["arl-experiment", *sys.argv[1:]])}
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
-    log.info("%s done in %.0f s; tables in %s", cfg.name, summary["seconds"], report)
+    summary = _summary(out / "summary.json", cfg, time.perf_counter() - t0, runner.timings, report)
+    log.info("%s done in %.0f s (%.0f s over all invocations); tables in %s", cfg.name,
+             summary["invocations"][-1]["seconds"], summary["seconds"], report)
     return summary

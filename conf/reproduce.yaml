@@ -19,6 +19,7 @@ report:
   dir: ${out_dir}/report
 out_dir: runs/experiments/${name}_${scale.name}
 data_dir: data        # datasets are shared between experiments
+pretrain_dir: runs/pretrain  # and so are encoders: same data and training arguments, same folder
 launcher: basic       # or joblib, submitit_slurm, ... (hydra/launcher of the sweeps)
 workers: 2            # collection and driving worker processes
 dry_run: false        # log the stage commands without running them

@@ -36,7 +36,8 @@ def test_experiment_keys_are_strict(tmp_path):
 @pytest.mark.slow
 def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     out, data = tmp_path / "exp", tmp_path / "data"
-    common = ["experiment=quickstart", f"out_dir={out}", f"data_dir={data}", "scale.pretrain_steps=20",
+    common = ["experiment=quickstart", f"out_dir={out}", f"data_dir={data}", f"pretrain_dir={tmp_path / 'enc'}",
+              "scale.pretrain_steps=20",
               "scale.probe_steps.linear=200", "datasets.expert=t1_test_1h", "scale.cameras=[central]"]
     run_cli("arl-experiment", *common)
     table = (out / "report" / "quickstart_mini.md").read_text()

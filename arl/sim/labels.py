@@ -49,11 +49,14 @@ def pedestrian_hazard(paths: PathSet, lanes: list[int], ego, px, py) -> int:
     return 0
 
 
-def vehicle_hazard(ego, ego_lane: int, vx, vy, vlane) -> int:
-    """A vehicle in the ego's lane (same lane id), ahead within 90 deg, < 10 m away."""
-    if ego_lane < 0 or len(vx) == 0:
+def vehicle_hazard(ego, lanes: list[int], vx, vy, vlane) -> int:
+    """A vehicle in the ego's lane, ahead within 90 deg, < 10 m away. ``lanes`` is the
+    ego lane then the lane it leads into: the reference's "same road and lane" is one
+    CARLA road, which runs on through a junction, and a car just past the junction
+    (on our next lane id) is as much in the way as one on the same lane id."""
+    if not lanes or len(vx) == 0:
         return 0
-    same = vlane == ego_lane
+    same = np.isin(vlane, lanes)
     if not same.any():
         return 0
     return int(np.any(_ahead(ego, vx[same], vy[same], 0.0)))

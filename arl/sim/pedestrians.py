@@ -6,7 +6,12 @@ so "who walked past a crosswalk this frame" is two ``searchsorted`` calls. A wal
 starts to cross (at a crosswalk with probability ``crosswalk_p``, anywhere on a
 straight sidewalk at ``jaywalk_rate`` per second) only when no vehicle is closer than
 ``4 + 2.5 * speed`` metres: the distance a 20 km/h car needs to see the walker step
-out and stop. Crossing walkers become obstacles on the lanes they stand in.
+out and stop. Crossing walkers become obstacles on the lanes they stand in. A crossing
+walker waits rather than walk into a vehicle (one whose outline lies on its way, within
+``YIELD_M``), as people do when a car stops on the crosswalk in front of them; a car
+that is merely near is not waited for. A walker held for ``TURN_BACK_S`` by a car that
+waits for it in turn (it stopped with its nose on the walker's way) goes back to the
+kerb it came from, as people do, and the car can go.
 """
 
 from __future__ import annotations
@@ -16,6 +21,9 @@ import numpy as np
 from arl.sim.road import LANE_WIDTH, SIDEWALK_OFFSET, RoadMap
 
 ON_LANE_MARGIN = 1.0
+YIELD_M = 0.5
+WALKER_RADIUS = 0.3  # as the collision test has it
+TURN_BACK_S = 3.0
 
 
 class Pedestrians:
@@ -52,6 +60,7 @@ class Pedestrians:
         self.c_dir = np.zeros(n)
         self.c_piece = np.zeros(n, np.int64)
         self.c_s = np.zeros(n)
+        self.c_wait = np.zeros(n)
         self._locate()
         self._pose()
 
@@ -81,10 +90,12 @@ class Pedestrians:
         yaw[c] = np.arctan2(lv[:, 1], lv[:, 0])
         return yaw
 
-    def step(self, dt: float, veh_x, veh_y, veh_v) -> None:
-        """Advance walkers; ``veh_*`` are all vehicles, the ego included."""
+    def step(self, dt: float, movers: np.ndarray) -> None:
+        """Advance walkers; ``movers`` rows are x, y, v, yaw, half length and half width
+        of all vehicles, the ego included."""
         if self.n == 0:
             return
+        veh_x, veh_y, veh_v = movers[0], movers[1], movers[2]
         sw = self.sw
         walk = ~self.crossing
         g_old = self.g
@@ -111,11 +122,47 @@ class Pedestrians:
             self._start_crossing(start, piece, s, veh_x, veh_y, veh_v)
         cr = self.crossing
         if cr.any():
-            self.c_q = np.where(cr, self.c_q + self.c_dir * self.speed * dt, self.c_q)
+            held = cr & self._blocked(cr, dt, movers)
+            self.c_wait = np.where(held, self.c_wait + dt, 0.0)
+            back = np.nonzero(self.c_wait > TURN_BACK_S)[0]
+            if len(back):
+                self._turn_back(back)
+                held[back] = False
+            self.c_q = np.where(cr & ~held, self.c_q + self.c_dir * self.speed * dt, self.c_q)
             done = cr & (self.c_dir * self.c_q >= SIDEWALK_OFFSET)
             if done.any():
                 self._land(np.nonzero(done)[0])
         self._pose()
+
+    def _blocked(self, crossing: np.ndarray, dt: float, movers: np.ndarray) -> np.ndarray:
+        """Crossing walkers whose way ahead runs into a vehicle (its outline grown by the
+        walker's radius) within ``YIELD_M``. A walker passing clear of a bumper is not
+        held, so a car that waits for it is never waited for in turn."""
+        blocked = np.zeros(self.n, bool)
+        c = np.nonzero(crossing)[0]
+        if movers.shape[1] == 0 or len(c) == 0:
+            return blocked
+        x, y = self.x[c], self.y[c]
+        near = (np.abs(x[:, None] - movers[0][None]) + np.abs(y[:, None] - movers[1][None])) < 8.0
+        w, v = np.nonzero(near)
+        if len(w) == 0:
+            return blocked
+        walk = self.edge_left[self.c_edge[c[w]]] * self.c_dir[c[w], None]  # unit walking direction
+        cos, sin = np.cos(movers[3, v]), np.sin(movers[3, v])
+        dx, dy = x[w] - movers[0, v], y[w] - movers[1, v]
+        # the walker's position and direction in the vehicle's frame, then a slab test
+        pos = np.stack([dx * cos + dy * sin, dy * cos - dx * sin], 1)
+        d = np.stack([walk[:, 0] * cos + walk[:, 1] * sin, walk[:, 1] * cos - walk[:, 0] * sin], 1)
+        half = np.stack([movers[4, v], movers[5, v]], 1) + WALKER_RADIUS
+        d = np.where(np.abs(d) < 1e-9, 1e-9, d)
+        t1, t2 = (-half - pos) / d, (half - pos) / d
+        enter = np.minimum(t1, t2).max(1)
+        leave = np.maximum(t1, t2).min(1)
+        inside = enter < 0
+        hits = (enter <= leave) & (leave >= 0) & (enter <= YIELD_M)
+        hits &= ~inside | (np.sum(pos * d, 1) < 0)  # already touching: held only when walking inwards
+        blocked[c[w[hits]]] = True
+        return blocked
 
     def _start_crossing(self, idx, piece, s, veh_x, veh_y, veh_v) -> None:
         sw, rm = self.sw, self.rm
@@ -137,6 +184,13 @@ class Pedestrians:
         self.c_dir[idx] = -np.sign(q0)
         self.c_piece[idx] = sw.side_twin[piece]
         self.c_s[idx] = rm.edge_len[e] - s
+
+    def _turn_back(self, idx) -> None:
+        e = self.c_edge[idx]
+        self.c_dir[idx] = -self.c_dir[idx]
+        self.c_piece[idx] = self.sw.side_twin[self.c_piece[idx]]
+        self.c_s[idx] = self.rm.edge_len[e] - self.c_s[idx]
+        self.c_wait[idx] = 0.0
 
     def _land(self, idx) -> None:
         sw = self.sw

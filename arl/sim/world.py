@@ -100,7 +100,7 @@ class World:
         self.random_policy = RandomPolicy(np.random.default_rng(rng.integers(2**63)), self.dt)
         self.expert.reset(np.random.default_rng(rng.integers(2**63)))
         self.traffic.reset(rng, (x, y))
-        self._movers = np.zeros((3, self.traffic.n + 1))  # x, y, v of NPCs and ego, for walkers
+        self._movers = np.zeros((6, self.traffic.n + 1))  # NPCs and ego: x, y, v, yaw, half length, half width
         self.peds.reset(rng)
         self.route_i, self.route_pos, self.ego_lane, self.ego_s = 0, s0, lane, s0
         self.route_dist, self._on_lane, self._lat = 0.0, True, 0.0
@@ -134,9 +134,10 @@ class World:
         ego = (car.x, car.y, car.yaw, car.v, car.length, car.width, self.ego_lane if self._on_lane else -1, self.ego_s)
         t = self.traffic
         buf = self._movers
-        buf[0, :-1], buf[1, :-1], buf[2, :-1] = t.x, t.y, t.v
-        buf[:, -1] = car.x, car.y, car.v
-        self.peds.step(dt, buf[0], buf[1], buf[2])
+        buf[0, :-1], buf[1, :-1], buf[2, :-1], buf[3, :-1] = t.x, t.y, t.v, t.yaw
+        buf[4, :-1], buf[5, :-1] = t.length / 2, t.width / 2
+        buf[:, -1] = car.x, car.y, car.v, car.yaw, car.length / 2, car.width / 2
+        self.peds.step(dt, buf)
         ped_lane, ped_s = self.peds.road_obstacles()
         t.step(dt, state, ego, ped_lane, ped_s, self._occupancy_with_ego())
         self.npc_occupancy = t.occupancy(self.n_nodes, self.occ_width)
@@ -278,11 +279,11 @@ class World:
             psi = L.relative_angle(rm.paths.pose1(self.ego_lane, s)[2], car.yaw)
         kinds = [k for k in KINDS if hit[k]]
         done = self.route_pos >= self.route.end - 2.0
+        ahead = self._lanes_ahead() if lane >= 0 else []
         return {
-            "pedestrian_hazard": L.pedestrian_hazard(rm.paths, self._lanes_ahead() if lane >= 0 else [],
-                                                     ego, self.peds.x[self.near_walkers],
+            "pedestrian_hazard": L.pedestrian_hazard(rm.paths, ahead, ego, self.peds.x[self.near_walkers],
                                                      self.peds.y[self.near_walkers]),
-            "vehicle_hazard": L.vehicle_hazard(ego, lane, t.x[self.near_vehicles], t.y[self.near_vehicles],
+            "vehicle_hazard": L.vehicle_hazard(ego, ahead, t.x[self.near_vehicles], t.y[self.near_vehicles],
                                                t.lane[self.near_vehicles]) if t.n else 0,
             "red_light": L.red_light(ego, lane, self.lane_light, rm.light_poles, self.lights.state),
             "relative_angle": float(psi),

@@ -17,4 +17,5 @@ labels:               # the labelled share of the pre-training data; the paper's
 probe_steps: {linear: 20000, finetune: 300}
 probe_batch_size: 120
 routes: 10
+max_route_m: 300     # routes cut at about 300 m: a model-driven CPU episode is then about 10 s
 repetitions: 1

@@ -18,4 +18,5 @@ labels:
 probe_steps: {linear: 20000, finetune: 100000}
 probe_batch_size: 120
 routes: 25
+max_route_m: null    # the whole route
 repetitions: 3

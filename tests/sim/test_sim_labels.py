@@ -54,13 +54,25 @@ def test_vehicle_hazard(straight):
     def veh(l, s):
         x, y = _at(rm, l, s)
         return x, y, np.array([l])
-    assert L.vehicle_hazard(ego, lane, *veh(lane, 28.0)) == 1
-    assert L.vehicle_hazard(ego, lane, *veh(lane, 31.0)) == 0  # 11 m
-    assert L.vehicle_hazard(ego, lane, *veh(lane, 14.0)) == 0  # behind
+    assert L.vehicle_hazard(ego, [lane], *veh(lane, 28.0)) == 1
+    assert L.vehicle_hazard(ego, [lane], *veh(lane, 31.0)) == 0  # 11 m
+    assert L.vehicle_hazard(ego, [lane], *veh(lane, 14.0)) == 0  # behind
     s_opp = rm.paths.length[opposite] - 25.0  # 5 m ahead of the ego, oncoming lane
     assert np.hypot(*(np.ravel(_at(rm, opposite, s_opp)) - ego[:2])) < 10
-    assert L.vehicle_hazard(ego, lane, *veh(opposite, s_opp)) == 0
-    assert L.vehicle_hazard(ego, -1, *veh(lane, 28.0)) == 0  # off the road: no lane
+    assert L.vehicle_hazard(ego, [lane], *veh(opposite, s_opp)) == 0
+    assert L.vehicle_hazard(ego, [], *veh(lane, 28.0)) == 0  # off the road: no lane
+
+
+def test_vehicle_hazard_follows_the_lane_past_the_junction(rm01):
+    rm = rm01
+    lane = int(rm.approach_lane[0])
+    connector = int(rm.succ[lane, 0])
+    ego = rm.paths.pose1(connector, rm.paths.length[connector] - 2.0)
+    exit_lane = int(rm.succ[connector, 0])
+    car = rm.paths.pose1(exit_lane, 4.0)
+    args = (np.array([car[0]]), np.array([car[1]]), np.array([exit_lane]))
+    assert L.vehicle_hazard(ego, [connector], *args) == 0
+    assert L.vehicle_hazard(ego, [connector, exit_lane], *args) == 1
 
 
 def test_red_light_only_for_the_ego_approach(rm01):

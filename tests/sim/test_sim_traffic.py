@@ -103,3 +103,56 @@ def test_frame_state_shapes():
     assert f.light_state.shape == (len(w.static.light_poles),) and f.light_state.dtype == np.int8
     assert f.ego.shape == (5,) and f.time_s == pytest.approx(0.05)
     assert len(set(f.vehicles[:, 3].round(2).tolist())) > 1  # kinds of different sizes
+
+
+def _crossing_walker(rm, edge):
+    """One walker half a metre off the kerb of ``edge``, crossing it at its middle, and the
+    sidewalk piece it starts from."""
+    from arl.sim.pedestrians import Pedestrians
+    from arl.sim.road import LANE_WIDTH
+    p = Pedestrians(rm, 1, jaywalk_rate=0.0, crosswalk_p=0.0)
+    p.reset(np.random.default_rng(0))
+    p.crossing[0], p.c_edge[0], p.c_sigma[0] = True, edge, rm.edge_len[edge] / 2
+    p.c_q[0], p.c_dir[0], p.speed[0] = -LANE_WIDTH - 0.5, 1.0, 1.2  # from the right-hand kerb
+    near = int(np.nonzero((p.sw.side_edge == edge) & p.sw.side_forward)[0][0])
+    p.c_piece[0], p.c_s[0] = p.sw.side_twin[near], rm.edge_len[edge] / 2
+    p._pose()
+    return p, near
+
+
+def _parked_car(rm, edge, along_m, q):
+    """A 4.6 x 2 m car parked along ``edge``, ``along_m`` past its middle, ``q`` left of its centre line."""
+    left = np.array([-rm.edge_dir[edge, 1], rm.edge_dir[edge, 0]])
+    xy = rm.edge_start[edge] + rm.edge_dir[edge] * (rm.edge_len[edge] / 2 + along_m) + left * q
+    yaw = np.arctan2(rm.edge_dir[edge, 1], rm.edge_dir[edge, 0])
+    return np.array([[xy[0]], [xy[1]], [0.0], [yaw], [2.3], [1.0]])
+
+
+def _cross(p, car, seconds):
+    for _ in range(int(seconds / 0.05)):
+        p.step(0.05, car)
+
+
+@pytest.mark.parametrize("along_m, waits", [(0.0, True), (1.5, True), (3.4, False)])
+def test_crossing_walker_waits_for_a_car_in_its_way_not_for_one_beside_it(rm01, along_m, waits):
+    from arl.sim.road import LANE_WIDTH
+    edge = int(np.argmax(rm01.edge_len))
+    p, near_side = _crossing_walker(rm01, edge)
+    far_side = p.sw.side_twin[near_side]
+    car = _parked_car(rm01, edge, along_m, LANE_WIDTH / 2)  # in the far lane
+    _cross(p, car, 4.5)  # at 1.2 m/s, 3.7 s to the car, then held (under TURN_BACK_S)
+    if waits:  # held before the car's side, clear of it by at least the walker's radius
+        assert p.crossing[0] and LANE_WIDTH / 2 - 1.0 - 0.3 - 0.5 <= p.c_q[0] <= LANE_WIDTH / 2 - 1.0 - 0.3
+        car[0:2] += 40.0  # the car drives off: the walker goes on
+    _cross(p, car, 10.0)
+    assert not p.crossing[0] and p.piece[0] == far_side  # over the road and on the far sidewalk
+
+
+def test_walker_held_by_a_car_that_stays_goes_back(rm01):
+    from arl.sim.pedestrians import TURN_BACK_S
+    from arl.sim.road import LANE_WIDTH
+    edge = int(np.argmax(rm01.edge_len))
+    p, near_side = _crossing_walker(rm01, edge)
+    car = _parked_car(rm01, edge, 0.0, LANE_WIDTH / 2)  # stays: say it waits for the walker
+    _cross(p, car, TURN_BACK_S + 10.0)
+    assert not p.crossing[0] and p.piece[0] == near_side
