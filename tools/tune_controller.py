@@ -3,14 +3,13 @@
 The paper tuned its PID until Town 1 dense traffic drove without a failure when fed
 perfect affordances, so that driving scores measure the affordance predictions and not
 the controller. This does the same on ARL-Town: every candidate drives town01 dense
-traffic on the first 12 of the benchmark's fixed routes (all 25 take twice as long; the
-benchmark itself then checks the choice on all of them), the best by (successes, fewest
-red lights) is kept, and the grid with every score goes to
+traffic on all 25 of the benchmark's fixed routes, the best by (successes, fewest red
+lights) is kept, and the grid with every score goes to
 docs/results/controller_tuning.{md,json}. The chosen gains are then copied by hand into
 conf/agent/affordances.yaml.
 
-    python tools/tune_controller.py             # the committed grid, ~7 min on 2 shared cores
-    python tools/tune_controller.py --routes 25  # the whole route set
+    python tools/tune_controller.py             # the committed grid (150 episodes)
+    python tools/tune_controller.py --routes 12  # a quicker look on the first 12 routes
 """
 
 from __future__ import annotations
@@ -41,7 +40,7 @@ def main() -> None:
     from arl.drive.results import summarise
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--routes", type=int, default=12)
+    ap.add_argument("--routes", type=int, default=25)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="docs/results/controller_tuning")
     args = ap.parse_args()
@@ -60,7 +59,7 @@ def main() -> None:
     best = max(range(len(rows)), key=lambda i: (rows[i]["success_rate"], -rows[i]["red_light_rate"]))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"command": "python tools/tune_controller.py" + (f" --routes {args.routes}" if args.routes != 12 else ""),
+    doc = {"command": "python tools/tune_controller.py" + (f" --routes {args.routes}" if args.routes != 25 else ""),
            "condition": {"town": "town01", "traffic": "dense", "routes": args.routes, "seed": 0},
            "base": BASE, "grid": rows, "chosen": {**candidate(*GRID[best]), "index": best},
            "seconds": round(time.perf_counter() - t0, 1)}

@@ -13,9 +13,10 @@ reference's gains are not used: its code scaled I and D by dt twice.
 
 Speed: the red-light label is set 10 m from the light's pole, which leaves a car about
 2.3 m to its stop line; braking at full force from the paper's 20 km/h needs 2.2 m plus
-one frame, so the tuned target is 18 km/h, and 12 km/h while turning (a walker crossing
-the exit of a turn is seen late, at the edge of the hazard cone). Tuning:
-tools/tune_controller.py.
+one frame, so the tuned target is 18 km/h. A lower target while turning (a walker crossing
+the exit of a turn is seen late, at the edge of the hazard cone) is an option that the
+tuning (tools/tune_controller.py) found no longer needed once walkers stopped walking
+into cars.
 """
 
 from __future__ import annotations

@@ -8,5 +8,5 @@ longitudinal: {kp: 0.1, ki: 0.05, kd: 0.0, i_limit: 2.0} # on the speed error (k
 target_speed_kmh: 18.0  # the paper's 20 km/h cannot stop for a red light seen 10 m from its pole
 overspeed_kmh: 2.0
 overspeed_brake: 0.3
-turn_speed_kmh: 12.0    # while |steer| > turn_steer
+turn_speed_kmh: null    # or a lower target while |steer| > turn_steer (tuning: not needed)
 turn_steer: 0.2
