@@ -212,6 +212,8 @@ def run(cfg: DictConfig, out: Path) -> dict:
         title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
         runner("report", ["arl-report", f"runs={results}", f"title='{title}'", f"name={cfg.name}_{cfg.scale.name}",
                           f"out_dir={report}"])
+    if cfg.dry_run:
+        return {"experiment": cfg.name, "scale": cfg.scale.name, "commands": str(runner.log_path)}
     summary = _summary(out / "summary.json", cfg, time.perf_counter() - t0, runner.timings, report)
     log.info("%s done in %.0f s (%.0f s over all invocations); tables in %s", cfg.name,
              summary["invocations"][-1]["seconds"], summary["seconds"], report)

@@ -1,5 +1,6 @@
 """arl-experiment: every experiment config composes at both scales into real stage commands."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -27,6 +28,19 @@ def test_experiment_composes_its_stages(experiment, scale, tmp_path):
         assert "objective=imagenet" not in commands.replace("objective=imagenet,", "")
 
 
+def test_experiments_share_identical_pretraining(tmp_path):
+    """Table 1 and its town01 twin pre-train the same encoders: one folder for both."""
+    folders = []
+    for experiment in ("table1_linear_probe", "supp_town01_probe", "table2_random_vs_expert"):
+        out = tmp_path / experiment
+        run_cli("arl-experiment", f"experiment={experiment}", "dry_run=true", f"out_dir={out}",
+                f"data_dir={tmp_path / 'data'}", f"pretrain_dir={tmp_path / 'enc'}")
+        line = next(x for x in (out / "commands.log").read_text().splitlines() if x.startswith("arl-train"))
+        folders.append(next(a for a in line.split() if a.startswith("out_dir=")))
+    assert folders[0] == folders[1] != folders[2]
+    assert folders[0].startswith(f"out_dir={tmp_path / 'enc'}/mini_t1_50h_")
+
+
 def test_experiment_keys_are_strict(tmp_path):
     proc = run_cli("arl-experiment", "experiment=quickstart", "dry_run=true", f"out_dir={tmp_path}",
                    "+pretrian=[]", check=False)
@@ -46,3 +60,6 @@ def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     logged = proc.stdout + proc.stderr
     assert "[collect" not in logged and "[pretrain" not in logged and "[probe" not in logged  # nothing redone
     assert "[report]" in logged
+    summary = json.loads((out / "summary.json").read_text())  # the first invocation's stages are kept
+    assert len(summary["invocations"]) == 2 and "pretrain expert" in summary["stage_seconds"]
+    assert summary["seconds"] >= summary["stage_seconds"]["pretrain expert"]

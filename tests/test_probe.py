@@ -35,8 +35,10 @@ def test_f1_matches_sklearn(seed):
     assert math.isclose(f1_positive(torch.tensor(y), torch.tensor(p)), f1_score(y, p), rel_tol=1e-6)
 
 
-def test_f1_without_positives_is_zero():
-    assert f1_positive(torch.zeros(10, dtype=torch.long), torch.zeros(10, dtype=torch.long)) == 0.0
+def test_f1_is_undefined_without_positives_and_zero_without_hits():
+    none = torch.zeros(10, dtype=torch.long)
+    assert f1_positive(none, none) is None and f1_positive(none, torch.ones(10, dtype=torch.long)) is None
+    assert f1_positive(torch.ones(10, dtype=torch.long), none) == 0.0
 
 
 def test_angle_mae_split_by_ground_truth():

@@ -97,10 +97,13 @@ class AngleAffordance(Affordance):
         return {"mae_deg": angle_mae_split(target, prediction, self.split_rad)}
 
 
-def f1_positive(target: torch.Tensor, prediction: torch.Tensor) -> float:
-    """F1 of the positive class, in [0, 1]; 0 when there is neither a positive nor a hit."""
+def f1_positive(target: torch.Tensor, prediction: torch.Tensor) -> float | None:
+    """F1 of the positive class, in [0, 1]; None (null in metrics.json, "–" in tables) when
+    the test set has no positive: F1 is then 0 whatever the model does, and says nothing."""
     from torchmetrics.functional.classification import binary_f1_score
 
+    if not bool(target.bool().any()):
+        return None
     return float(binary_f1_score(prediction.long(), target.long(), zero_division=0))
 
 

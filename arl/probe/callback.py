@@ -60,7 +60,7 @@ class ProbeCallback(L.Callback):
         metrics = self.probe(pl_module.encoder)
         flat = {}
         for name, m in metrics.items():
-            if "f1" in m:
+            if m.get("f1") is not None:
                 flat[f"probe/{name}_f1"] = m["f1"]
             if "mae_deg" in m:
                 flat[f"probe/{name}_mae_deg"] = m["mae_deg"]["all"]
