@@ -58,7 +58,11 @@ def _stat(values: list[float]) -> dict:
 
 def driving_table(run_dirs) -> list[dict]:
     """Rows ``{"technique", "conditions": {"town01 train": {"empty": {mean, std, n}, ...,
-    "tl": {...}}}}``, techniques in the order first seen."""
+    "tl": {...}}}}``: labels that name a pre-training objective first, in the paper's
+    order and with its names (``bc`` -> Behaviour Cloning, as in Tables 1 and 2), then
+    the others in the order first seen."""
+    from arl.report.probes import row_label, sort_key
+
     cells: dict = {}
     for path in results_files(run_dirs):
         r = json.loads(path.read_text())
@@ -67,8 +71,9 @@ def driving_table(run_dirs) -> list[dict]:
         c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in (*TASKS, "tl")})
         c.setdefault(r["traffic"], []).extend(per["success_rate"])
         c["tl"].extend(per["red_light_rate"])
-    return [{"technique": name, "conditions": {k: {t: _stat(v) for t, v in c.items()} for k, c in conds.items()}}
-            for name, conds in cells.items()]
+    return [{"technique": row_label(name), "conditions": {k: {t: _stat(v) for t, v in c.items()}
+                                                           for k, c in cells[name].items()}}
+            for name in sorted(cells, key=lambda n: (sort_key(n)[0], list(cells).index(n)))]
 
 
 def _conditions(rows: list[dict]) -> list[str]:

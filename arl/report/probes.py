@@ -26,12 +26,17 @@ def find_runs(folders) -> list[Path]:
 
 
 def row_label(label: str) -> str:
+    """``forward random`` -> ``Forward Random``, ``bc end_to_end`` -> ``Behaviour Cloning
+    End to end``; a label that does not start with a pre-training objective is kept."""
     base, _, rest = label.partition(" ")
-    name = PRETRAINING.get(base, base)
-    return f"{name} {rest.title()}".strip() if rest else name
+    if base not in PRETRAINING:
+        return label
+    rest = rest.replace("_", " ")
+    return f"{PRETRAINING[base]} {rest[:1].upper()}{rest[1:]}".strip()
 
 
-def _sort_key(label: str):
+def sort_key(label: str):
+    """The paper's row order (no pre-training first, BC last), other labels after."""
     base = label.split(" ")[0]
     return (ORDER.index(base) if base in ORDER else len(ORDER), label)
 
@@ -59,7 +64,7 @@ def probe_table(folders) -> tuple[list[Row], list[Column]]:
         groups.setdefault(label, []).append(flat)
     cols = sorted(columns.values(), key=lambda c: (c.group != "F1", list(columns).index(c.key)))
     rows = []
-    for label in sorted(groups, key=_sort_key):
+    for label in sorted(groups, key=sort_key):
         row = Row(row_label(label))
         for col in cols:
             row.values[col.key] = [flat.get(col.key) for flat in groups[label]]

@@ -55,3 +55,12 @@ def test_formats(runs):
 def test_no_results_is_an_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="no results.json"):
         driving_table([tmp_path])
+
+
+def test_rows_named_and_ordered_as_in_the_paper(tmp_path):
+    for label in ("my agent", "bc end_to_end", "bc", "none"):
+        d = _run(tmp_path, label.replace(" ", "_"), "town01", "train", "empty", [50.0], [0.0])
+        r = json.loads((d / "results.json").read_text())
+        (d / "results.json").write_text(json.dumps({**r, "label": label}))
+    names = [r["technique"] for r in driving_table([tmp_path])]
+    assert names == ["No pre-training", "Behaviour Cloning", "Behaviour Cloning End to end", "my agent"]
