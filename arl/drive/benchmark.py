@@ -5,12 +5,15 @@ number of workers or the order episodes finish in. The weather does not enter th
 it changes only what cameras see, so the train and new weather sets face the same
 traffic, and an agent that ignores the cameras scores the same under both. Weathers
 cycle over the routes (route i, repetition r gets weather (i + r) mod the set's size).
+So an episode of an agent without cameras (the ground-truth driver) is driven once and
+copied to every weather that asks for it (the copies' ``wall_s`` and ``cpu_s`` are 0):
+the whole ground-truth benchmark costs what its training-weather half does.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -134,23 +137,51 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
         check_task(task)
         _agent(task)  # a bad agent config or checkpoint fails here, once
     cost = {"dense": 0, "regular": 1, "empty": 2}
-    jobs = sorted(((i, (t, e)) for i, t in enumerate(tasks) for e in t.episodes()),
-                  key=lambda j: cost[j[1][0].traffic])
+    wanted = [(i, (t, e)) for i, t in enumerate(tasks) for e in t.episodes()]
+    first: dict = {}  # weather-blind episode -> the job that drives it
+    copies: list[tuple[int, tuple, tuple]] = []
+    jobs = []
+    for i, (t, e) in wanted:
+        key = _blind_key(t, e)
+        if key is not None and key in first:
+            copies.append((i, e, key))
+            continue
+        if key is not None:
+            first[key] = None
+        jobs.append((i, (t, e)))
+    jobs.sort(key=lambda j: cost[j[1][0].traffic])
     bar = tqdm(total=len(jobs), unit="episode", desc="drive", disable=not progress, smoothing=0.05)
     results: list[list[Episode]] = [[] for _ in tasks]
+
+    def done(k: int, ep: Episode) -> None:
+        i, job = jobs[k]
+        results[i].append(ep)
+        key = _blind_key(*job)
+        if key is not None:
+            first[key] = ep
+        bar.update()
+
     try:
         if workers == 1:
-            for i, job in jobs:
-                results[i].append(drive_one(job))
-                bar.update()
+            for k, (_, job) in enumerate(jobs):
+                done(k, drive_one(job))
         else:
             with mp.get_context("spawn").Pool(min(workers, len(jobs)), initializer=_one_thread) as pool:
-                for i, ep in pool.imap_unordered(_indexed, jobs):
-                    results[i].append(ep)
-                    bar.update()
+                for k, ep in pool.imap_unordered(_indexed, [(k, job) for k, (_, job) in enumerate(jobs)]):
+                    done(k, ep)
     finally:
         bar.close()
+    for i, (route, repetition, weather, seed), key in copies:
+        results[i].append(replace(first[key], weather=weather, wall_s=0.0, cpu_s=0.0))
     return [sorted(r, key=lambda e: (e.repetition, e.route)) for r in results]
+
+
+def _blind_key(task: Task, episode: tuple) -> tuple | None:
+    """What an episode's outcome depends on when the agent has no camera: all but the weather."""
+    if task.video_dir is not None or list(_agent(task).sensors):
+        return None
+    route, repetition, _, seed = episode
+    return (repr(task.agent), task.town, task.traffic, task.max_route_m, task.max_steps, route, repetition, seed)
 
 
 def _indexed(job: tuple[int, tuple]) -> tuple[int, Episode]:

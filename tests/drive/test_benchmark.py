@@ -40,6 +40,16 @@ def test_results_do_not_depend_on_workers(gt_agent_cfg):
     assert len({s for _, _, s in one}) == 4  # every (route, repetition) has its own seed
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_camera_less_agent_drives_each_episode_once_for_both_weather_sets(gt_agent_cfg, workers):
+    tasks = [Task(agent=gt_agent_cfg, town="town02", traffic="regular", weather=w, routes=[3, 4], max_route_m=60.0)
+             for w in ("train", "new")]
+    train, new = run_tasks(tasks, workers=workers)
+    assert [e.weather for e in new] == ["soft_rain_sunset", "wet_sunset"]  # the new set's own weathers...
+    assert [(e.outcome, e.steps) for e in new] == [(e.outcome, e.steps) for e in train]  # ...on the same drive
+    assert all(e.cpu_s > 0 for e in train) and all(e.cpu_s == 0 for e in new)  # driven once, copied
+
+
 def test_bad_routes_and_towns_are_named():
     with pytest.raises(ConfigError, match=r"routes 0\.\.24, not 25"):
         select_routes("town01", route=25)
