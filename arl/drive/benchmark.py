@@ -137,42 +137,40 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
         check_task(task)
         _agent(task)  # a bad agent config or checkpoint fails here, once
     cost = {"dense": 0, "regular": 1, "empty": 2}
-    wanted = [(i, (t, e)) for i, t in enumerate(tasks) for e in t.episodes()]
-    first: dict = {}  # weather-blind episode -> the job that drives it
-    copies: list[tuple[int, tuple, tuple]] = []
-    jobs = []
-    for i, (t, e) in wanted:
-        key = _blind_key(t, e)
-        if key is not None and key in first:
-            copies.append((i, e, key))
-            continue
-        if key is not None:
-            first[key] = None
-        jobs.append((i, (t, e)))
+    jobs, copies, seen = [], [], set()  # a weather-blind episode is driven once, then copied
+    for i, t in enumerate(tasks):
+        for e in t.episodes():
+            key = _blind_key(t, e)
+            if key in seen:
+                copies.append((i, e[2], key))
+                continue
+            if key is not None:
+                seen.add(key)
+            jobs.append((i, (t, e), key))
     jobs.sort(key=lambda j: cost[j[1][0].traffic])
     bar = tqdm(total=len(jobs), unit="episode", desc="drive", disable=not progress, smoothing=0.05)
     results: list[list[Episode]] = [[] for _ in tasks]
+    driven: dict[tuple, Episode] = {}
 
     def done(k: int, ep: Episode) -> None:
-        i, job = jobs[k]
+        i, _, key = jobs[k]
         results[i].append(ep)
-        key = _blind_key(*job)
         if key is not None:
-            first[key] = ep
+            driven[key] = ep
         bar.update()
 
     try:
         if workers == 1:
-            for k, (_, job) in enumerate(jobs):
+            for k, (_, job, _) in enumerate(jobs):
                 done(k, drive_one(job))
         else:
             with mp.get_context("spawn").Pool(min(workers, len(jobs)), initializer=_one_thread) as pool:
-                for k, ep in pool.imap_unordered(_indexed, [(k, job) for k, (_, job) in enumerate(jobs)]):
+                for k, ep in pool.imap_unordered(_indexed, [(k, job) for k, (_, job, _) in enumerate(jobs)]):
                     done(k, ep)
     finally:
         bar.close()
-    for i, (route, repetition, weather, seed), key in copies:
-        results[i].append(replace(first[key], weather=weather, wall_s=0.0, cpu_s=0.0))
+    for i, weather, key in copies:
+        results[i].append(replace(driven[key], weather=weather, wall_s=0.0, cpu_s=0.0))
     return [sorted(r, key=lambda e: (e.repetition, e.route)) for r in results]
 
 

@@ -100,7 +100,10 @@ class World:
         self.random_policy = RandomPolicy(np.random.default_rng(rng.integers(2**63)), self.dt)
         self.expert.reset(np.random.default_rng(rng.integers(2**63)))
         self.traffic.reset(rng, (x, y))
-        self._movers = np.zeros((6, self.traffic.n + 1))  # NPCs and ego: x, y, v, yaw, half length, half width
+        # NPCs and ego for the walkers: x, y, v, yaw (set every step), half length and width
+        self._movers = np.zeros((6, self.traffic.n + 1))
+        self._movers[4:, :-1] = self.traffic.length / 2, self.traffic.width / 2
+        self._movers[4:, -1] = self.car.length / 2, self.car.width / 2
         self.peds.reset(rng)
         self.route_i, self.route_pos, self.ego_lane, self.ego_s = 0, s0, lane, s0
         self.route_dist, self._on_lane, self._lat = 0.0, True, 0.0
@@ -135,8 +138,7 @@ class World:
         t = self.traffic
         buf = self._movers
         buf[0, :-1], buf[1, :-1], buf[2, :-1], buf[3, :-1] = t.x, t.y, t.v, t.yaw
-        buf[4, :-1], buf[5, :-1] = t.length / 2, t.width / 2
-        buf[:, -1] = car.x, car.y, car.v, car.yaw, car.length / 2, car.width / 2
+        buf[:4, -1] = car.x, car.y, car.v, car.yaw
         self.peds.step(dt, buf)
         ped_lane, ped_s = self.peds.road_obstacles()
         t.step(dt, state, ego, ped_lane, ped_s, self._occupancy_with_ego())
