@@ -28,27 +28,62 @@ TOP_LEVEL = {"task", "experiment", "scale", "name", "title", "datasets", "pretra
              "probe", "drive", "report", "out_dir", "data_dir", "pretrain_dir", "launcher", "workers", "dry_run"}
 
 
-class Runner:
-    """Runs stage commands, logging each (with its time) into the experiment folder."""
+class Summary:
+    """The experiment's ``summary.json``, rewritten after every stage: a resumed run keeps
+    the stage times of the invocations before it, an interrupted one those it finished,
+    so ``seconds`` is the whole experiment's time however often it was started."""
 
-    def __init__(self, out: Path, dry_run: bool):
-        self.out, self.dry_run = out, dry_run
-        self.log_path = out / "commands.log"
-        self.timings: dict[str, float] = {}
+    def __init__(self, path: Path, cfg, report: Path):
+        old = json.loads(path.read_text()) if path.exists() else {}
+        if old.get("scale") not in (None, cfg.scale.name):  # another scale in the same folder: start over
+            old = {}
+        self.path, self.t0 = path, time.perf_counter()
+        self.invocation = {"started": time.strftime("%Y-%m-%dT%H:%M:%S"), "seconds": 0.0, "stages": [],
+                           "finished": False,
+                           "command": " ".join(shlex.quote(a) for a in ["arl-experiment", *sys.argv[1:]])}
+        self.data = {"experiment": cfg.name, "scale": cfg.scale.name, "seconds": 0.0,
+                     "stage_seconds": dict(old.get("stage_seconds", {})), "report": str(report),
+                     "invocations": [*old.get("invocations", []), self.invocation]}
+
+    def stage_done(self, stage: str, seconds: float) -> None:
+        stages = self.data["stage_seconds"]
+        stages[stage] = stages.get(stage, 0.0) + seconds
+        self.invocation["stages"].append(stage)
+        self.write()
+
+    def write(self, finished: bool = False) -> dict:
+        self.invocation["seconds"] = time.perf_counter() - self.t0
+        self.invocation["finished"] = finished
+        self.data["seconds"] = sum(i["seconds"] for i in self.data["invocations"])
+        self.path.write_text(json.dumps(self.data, indent=1))
+        return self.data
+
+
+class Runner:
+    """Runs stage commands, logging each into the experiment folder and its time into the
+    summary (none on a dry run, which runs nothing)."""
+
+    def __init__(self, out: Path, summary: Summary | None):
+        self.log_path, self.summary = out / "commands.log", summary
 
     def __call__(self, stage: str, cmd: list[str]) -> None:
         line = " ".join(shlex.quote(c) for c in cmd)
         log.info("[%s] %s", stage, line)
         with open(self.log_path, "a") as fh:
             fh.write(f"# {stage}\n{line}\n")
-        if self.dry_run:
+        if self.summary is None:
             return
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        self.timings[stage] = self.timings.get(stage, 0.0) + time.perf_counter() - t0
+        try:
+            proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        except BaseException:  # Ctrl-C: the invocation's time so far is kept
+            self.summary.write()
+            raise
         if proc.returncode != 0:
+            self.summary.write()
             tail = proc.stderr.strip().splitlines()[-1:] or ["(no output)"]
             raise ConfigError(f"stage {stage} failed ({proc.returncode}): {tail[0]}  [command: {line}]")
+        self.summary.stage_done(stage, time.perf_counter() - t0)
 
 
 def _hydra_value(value) -> str:
@@ -173,31 +208,13 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
     return root
 
 
-def _summary(path: Path, cfg, seconds: float, timings: dict[str, float], report: Path) -> dict:
-    """Adds this invocation to the experiment's summary: a resumed run keeps the stage
-    times of the invocations before it, so ``seconds`` is the whole experiment's time."""
-    old = json.loads(path.read_text()) if path.exists() else {}
-    if old.get("scale") not in (None, cfg.scale.name):  # another scale in the same folder: start over
-        old = {}
-    stages = dict(old.get("stage_seconds", {}))
-    for stage, t in timings.items():
-        stages[stage] = stages.get(stage, 0.0) + t
-    invocations = [*old.get("invocations", []), {
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(time.time() - seconds)),
-        "seconds": seconds, "stages": sorted(timings),
-        "command": " ".join(shlex.quote(a) for a in ["arl-experiment", *sys.argv[1:]])}]
-    summary = {"experiment": cfg.name, "scale": cfg.scale.name, "seconds": sum(i["seconds"] for i in invocations),
-               "stage_seconds": stages, "report": str(report), "invocations": invocations}
-    path.write_text(json.dumps(summary, indent=1))
-    return summary
-
-
 def run(cfg: DictConfig, out: Path) -> dict:
     check_keys(cfg, TOP_LEVEL, "")
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    runner = Runner(out, bool(cfg.dry_run))
-    t0 = time.perf_counter()
+    report = Path(cfg.report.dir)
+    summary = None if cfg.dry_run else Summary(out / "summary.json", cfg, report)
+    runner = Runner(out, summary)
     data = collect_datasets(cfg, runner)
     test = data.get(cfg.test) if cfg.test else None
     results, probes = None, {}
@@ -207,14 +224,13 @@ def run(cfg: DictConfig, out: Path) -> dict:
         results = Path(cfg.out_dir) / "probe"
     if cfg.drive:
         results = drive(cfg, encoders, probes, runner)
-    report = Path(cfg.report.dir)
-    if results is not None and not cfg.dry_run:
+    if results is not None and summary is not None:
         title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
         runner("report", ["arl-report", f"runs={results}", f"title='{title}'", f"name={cfg.name}_{cfg.scale.name}",
                           f"out_dir={report}"])
-    if cfg.dry_run:
+    if summary is None:
         return {"experiment": cfg.name, "scale": cfg.scale.name, "commands": str(runner.log_path)}
-    summary = _summary(out / "summary.json", cfg, time.perf_counter() - t0, runner.timings, report)
+    done = summary.write(finished=True)
     log.info("%s done in %.0f s (%.0f s over all invocations); tables in %s", cfg.name,
-             summary["invocations"][-1]["seconds"], summary["seconds"], report)
-    return summary
+             summary.invocation["seconds"], done["seconds"], report)
+    return done

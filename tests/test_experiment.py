@@ -1,11 +1,14 @@
 """arl-experiment: every experiment config composes at both scales into real stage commands."""
 
 import json
+import sys
 from pathlib import Path
 
 import pytest
+from omegaconf import OmegaConf
 
-from arl.config import conf_dir
+from arl.config import ConfigError, conf_dir
+from arl.experiment import Runner, Summary
 
 from cli_helpers import run_cli
 
@@ -63,3 +66,19 @@ def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     summary = json.loads((out / "summary.json").read_text())  # the first invocation's stages are kept
     assert len(summary["invocations"]) == 2 and "pretrain expert" in summary["stage_seconds"]
     assert summary["seconds"] >= summary["stage_seconds"]["pretrain expert"]
+
+
+def test_summary_keeps_the_stages_of_an_interrupted_invocation(tmp_path):
+    """Each finished stage is in summary.json at once: a run that dies later keeps it."""
+    cfg = OmegaConf.create({"name": "t", "scale": {"name": "mini"}})
+    path = tmp_path / "summary.json"
+    for attempt in range(2):
+        run = Runner(tmp_path, Summary(path, cfg, tmp_path / "report"))
+        run(f"ok {attempt}", [sys.executable, "-c", "pass"])
+        with pytest.raises(ConfigError, match=f"stage broken {attempt} failed"):
+            run(f"broken {attempt}", [sys.executable, "-c", "raise SystemExit(3)"])
+    summary = json.loads(path.read_text())
+    assert [i["stages"] for i in summary["invocations"]] == [["ok 0"], ["ok 1"]]
+    assert not any(i["finished"] for i in summary["invocations"])
+    assert set(summary["stage_seconds"]) == {"ok 0", "ok 1"}
+    assert summary["seconds"] == pytest.approx(sum(i["seconds"] for i in summary["invocations"]))
