@@ -4,6 +4,8 @@ One row per technique (agent), and per condition (town + weather set) the succes
 of each task (empty, regular, dense) and the traffic-light column (T.L.: % of lights
 passed that were crossed in red, over all three tasks), each as mean ± std over the
 repetitions of every run of that technique (seeds are separate runs and pool here).
+``metric="route_completion"`` gives the same layout for the mean % of the route driven,
+which still tells techniques apart where none reaches a goal (as at mini scale).
 
     >>> from arl.drive.report import driving_table, format_table
     >>> rows = driving_table(["runs/drive/bc_seed0", "runs/drive/bc_seed1"])  # doctest: +SKIP
@@ -56,21 +58,27 @@ def _stat(values: list[float]) -> dict:
             "std": statistics.pstdev(values) if len(values) > 1 else 0.0, "n": len(values)}
 
 
-def driving_table(run_dirs) -> list[dict]:
+METRICS = ("success_rate", "route_completion")
+
+
+def driving_table(run_dirs, metric: str = "success_rate") -> list[dict]:
     """Rows ``{"technique", "conditions": {"town01 train": {"empty": {mean, std, n}, ...,
-    "tl": {...}}}}``: labels that name a pre-training objective first, in the paper's
-    order and with its names (``bc`` -> Behaviour Cloning, as in Tables 1 and 2), then
-    the others in the order first seen."""
+    "tl": {...}}}}`` (``tl`` with the success rate only): labels that name a pre-training
+    objective first, in the paper's order and with its names (``bc`` -> Behaviour
+    Cloning, as in Tables 1 and 2), then the others in the order first seen."""
     from arl.report.probes import row_label, sort_key
 
+    if metric not in METRICS:
+        raise ValueError(f"metric '{metric}' is not one of {', '.join(METRICS)}")
     cells: dict = {}
     for path in results_files(run_dirs):
         r = json.loads(path.read_text())
         cond = f"{r['town']} {r['weather']}"
-        per = r.get("per_repetition", {"success_rate": [r["success_rate"]], "red_light_rate": [r["red_light_rate"]]})
-        c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in (*TASKS, "tl")})
-        c.setdefault(r["traffic"], []).extend(per["success_rate"])
-        c["tl"].extend(per["red_light_rate"])
+        per = r.get("per_repetition", {})
+        c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in TASKS})
+        c.setdefault(r["traffic"], []).extend(per.get(metric, [r[metric]]))
+        if metric == "success_rate":
+            c.setdefault("tl", []).extend(per.get("red_light_rate", [r["red_light_rate"]]))
     return [{"technique": row_label(name), "conditions": {k: {t: _stat(v) for t, v in c.items()}
                                                            for k, c in cells[name].items()}}
             for name in sorted(cells, key=lambda n: (sort_key(n)[0], list(cells).index(n)))]
@@ -96,7 +104,7 @@ def _cell(stat: dict | None, latex: bool = False) -> str:
 def format_table(rows: list[dict], fmt: str = "markdown") -> str:
     """``markdown``, ``latex`` (a booktabs tabular as in the paper) or ``csv``."""
     conds = _conditions(rows)
-    cols = [*TASKS, "tl"]
+    cols = [*TASKS, "tl"] if any("tl" in c for r in rows for c in r["conditions"].values()) else list(TASKS)
     names = {"empty": "Empty", "regular": "Regular", "dense": "Dense", "tl": "T.L."}
     if fmt == "csv":
         buf = io.StringIO()
@@ -117,8 +125,8 @@ def format_table(rows: list[dict], fmt: str = "markdown") -> str:
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         return "\n".join(lines + ["| " + " | ".join(b) + " |" for b in body]) + "\n"
     if fmt == "latex":
-        spec = "l" + ("c" + "cccc") * len(conds)
-        group = " & ".join(rf"& \multicolumn{{4}}{{c}}{{{c}}}" for c in conds)
+        spec = "l" + ("c" + "c" * len(cols)) * len(conds)
+        group = " & ".join(rf"& \multicolumn{{{len(cols)}}}{{c}}{{{c}}}" for c in conds)
         sub = " & ".join("& " + " & ".join(names[t] for t in cols) for _ in conds)
         lines = [rf"\begin{{tabular}}{{@{{}}{spec}@{{}}}}", r"\toprule", rf" {group} \\",
                  rf"Technique {sub} \\", r"\midrule"]

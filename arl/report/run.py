@@ -22,7 +22,8 @@ def _folders(runs) -> list[str]:
 
 
 def tables(kind: str, folders: list[str], title: str) -> dict[str, str]:
-    """The table in each format: probe runs give Tables 1/2, driving runs Tables 3/4."""
+    """The table in each format: probe runs give Tables 1/2, driving runs Tables 3/4
+    (whose markdown adds the mean route completion below the success rates)."""
     if kind == "auto":
         kind = "drive" if any(next(Path(f).rglob("results.json"), None) for f in folders) else "probe"
     if kind == "probe":
@@ -35,7 +36,9 @@ def tables(kind: str, folders: list[str], title: str) -> dict[str, str]:
         if not rows:
             raise FileNotFoundError(f"no arl-drive runs (results.json) under {', '.join(folders)}")
         md = format_table(rows, "markdown")
-        return {"md": f"**{title}**\n\n{md}" if title else md, "tex": format_table(rows, "latex"),
+        md = f"**{title}**\n\n{md}" if title else md
+        completion = format_table(driving_table(folders, "route_completion"), "markdown")
+        return {"md": f"{md}\nMean route completion (%):\n\n{completion}", "tex": format_table(rows, "latex"),
                 "csv": format_table(rows, "csv")}
     raise ConfigError(f"kind: '{kind}' is not one of auto, probe, drive")
 

@@ -72,6 +72,7 @@ def test_results_files(tmp_path, gt_agent_cfg):
     assert saved == json.loads(json.dumps(res))
     assert saved["episodes"] == 4 and saved["success_rate"] == 100.0
     assert saved["per_repetition"]["success_rate"] == [100.0, 100.0]
+    assert all(95 < c <= 100 for c in saved["per_repetition"]["route_completion"])  # the goal: 2 m before the end
     assert saved["collisions"] == {"vehicle": 0, "pedestrian": 0, "static": 0} and saved["timeouts"] == 0
     assert {"town", "traffic", "weather", "agent", "red_light_rate", "route_completion"} <= set(saved)
     rows = list(csv.DictReader(open(tmp_path / "episodes.csv")))

@@ -9,13 +9,15 @@ import pytest
 from arl.drive.report import driving_table, format_table
 
 
-def _run(root, name, town, weather, traffic, success, red, agent=None):
+def _run(root, name, town, weather, traffic, success, red, agent=None, completion=None):
     d = root / name
     d.mkdir(parents=True)
+    completion = completion or [s / 2 + 50 for s in success]
     (d / "results.json").write_text(json.dumps({
         "town": town, "weather": weather, "traffic": traffic, "success_rate": sum(success) / len(success),
-        "red_light_rate": sum(red) / len(red), "agent": agent or {"name": "end_to_end", "model_ckpt": "runs/bc"},
-        "per_repetition": {"success_rate": success, "red_light_rate": red}}))
+        "red_light_rate": sum(red) / len(red), "route_completion": sum(completion) / len(completion),
+        "agent": agent or {"name": "end_to_end", "model_ckpt": "runs/bc"},
+        "per_repetition": {"success_rate": success, "red_light_rate": red, "route_completion": completion}}))
     return d
 
 
@@ -52,6 +54,28 @@ def test_formats(runs):
     assert csv_lines[1].startswith("end_to_end (bc),85.0,5.0")
 
 
+def test_route_completion_table_has_no_light_column(runs):
+    dirs, gt = runs
+    rows = driving_table([*dirs, gt], "route_completion")
+    assert rows[0]["conditions"]["town01 train"]["dense"] == {"mean": 92.5, "std": 2.5, "n": 2}
+    assert "tl" not in rows[0]["conditions"]["town01 train"]
+    md = format_table(rows, "markdown").splitlines()
+    assert md[0] == "| Technique | town01 train: Empty | Regular | Dense | town02 new: Empty | Regular | Dense |"
+    assert r"\multicolumn{3}{c}{town02 new}" in format_table(rows, "latex")
+    with pytest.raises(ValueError, match="metric 'speed' is not one of success_rate, route_completion"):
+        driving_table(dirs, "speed")
+
+
+def test_runs_without_per_repetition_completion_count_once(tmp_path):
+    """results.json written before per-repetition completion: its overall mean is one value."""
+    d = _run(tmp_path, "old", "town01", "train", "empty", [0.0, 0.0], [0.0, 0.0], completion=[10.0, 30.0])
+    r = json.loads((d / "results.json").read_text())
+    del r["per_repetition"]["route_completion"]
+    (d / "results.json").write_text(json.dumps(r))
+    cell = driving_table([d], "route_completion")[0]["conditions"]["town01 train"]["empty"]
+    assert cell == {"mean": 20.0, "std": 0.0, "n": 1}
+
+
 def test_no_results_is_an_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="no results.json"):
         driving_table([tmp_path])
@@ -64,3 +88,14 @@ def test_rows_named_and_ordered_as_in_the_paper(tmp_path):
         (d / "results.json").write_text(json.dumps({**r, "label": label}))
     names = [r["technique"] for r in driving_table([tmp_path])]
     assert names == ["No pre-training", "Behaviour Cloning", "Behaviour Cloning End to end", "my agent"]
+
+
+def test_report_markdown_adds_route_completion_below_success(runs):
+    from arl.report.run import tables
+
+    dirs, gt = runs
+    written = tables("auto", [str(d) for d in (*dirs, gt)], "Table 3")
+    success, completion = written["md"].split("Mean route completion (%):")
+    assert success.startswith("**Table 3**") and "T.L." in success and "T.L." not in completion
+    assert "| end_to_end (bc) | 92 ± 2 | 92 ± 2 | 92 ± 2 | - | - | - |" in completion
+    assert "completion" not in written["csv"] + written["tex"]  # the paper's table only

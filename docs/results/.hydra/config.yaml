@@ -1,6 +1,6 @@
 task: report
 runs: runs/drive/gt_full
 kind: auto
-title: 'Ground-truth affordances: the controller alone, 25 routes per town'
+title: ''
 name: ground_truth_benchmark
 out_dir: docs/results

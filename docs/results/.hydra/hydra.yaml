@@ -113,14 +113,12 @@ hydra:
     - hydra.mode=RUN
     task:
     - runs=runs/drive/gt_full
-    - 'title=''Ground-truth affordances: the controller alone, 25 routes per town'''
     - out_dir=docs/results
     - name=ground_truth_benchmark
   job:
     name: ${task}
     chdir: false
-    override_dirname: 'name=ground_truth_benchmark,out_dir=docs/results,runs=runs/drive/gt_full,title=''Ground-truth
-      affordances: the controller alone, 25 routes per town'''
+    override_dirname: name=ground_truth_benchmark,out_dir=docs/results,runs=runs/drive/gt_full
     id: ???
     num: ???
     config_name: report

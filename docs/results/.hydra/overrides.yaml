@@ -1,4 +1,3 @@
 - runs=runs/drive/gt_full
-- 'title=''Ground-truth affordances: the controller alone, 25 routes per town'''
 - out_dir=docs/results
 - name=ground_truth_benchmark
