@@ -122,6 +122,10 @@ def labelled_subsets(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]
     return out
 
 
+def _folder_name(row: str) -> str:
+    return row.replace(",", "").replace(" ", "_")
+
+
 def _args_hash(args: list[str]) -> str:
     return hashlib.sha256("\n".join(sorted(args)).encode()).hexdigest()[:10]
 
@@ -162,8 +166,8 @@ def probe(cfg, encoders: dict[str, Path], labelled: dict[str, Path], test: Path,
     rows = {}
     for key, labels in labelled.items():
         for label, ckpt in encoders.items():
-            row = label if len(labelled) == 1 else f"{label} {key.replace('_', ' ')} labels"
-            folder = Path(cfg.out_dir) / "probe" / row.replace(" ", "_")
+            row = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
+            folder = Path(cfg.out_dir) / "probe" / _folder_name(row)
             rows[row] = folder
             seeds = [seed for seed in p.seeds if not (folder / f"seed{seed}" / "metrics.json").exists()]
             if not seeds:
@@ -190,12 +194,14 @@ def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> lis
     return agents
 
 
-def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) -> Path:
-    """One arl-drive multirun over the tasks per (agent, condition)."""
-    root, d = Path(cfg.out_dir) / "drive", cfg.drive
+def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) -> list[Path]:
+    """One arl-drive multirun over the tasks per (agent, condition); the agents' folders
+    in row order."""
+    root, d, rows = Path(cfg.out_dir) / "drive", cfg.drive, []
     for label, args in drive_agents(cfg, encoders, probes):
+        rows.append(root / _folder_name(label))
         for cond in d.conditions:
-            folder = root / label.replace(" ", "_") / f"{cond.town}_{cond.weather}"
+            folder = rows[-1] / f"{cond.town}_{cond.weather}"
             if all((folder / task / "results.json").exists() for task in d.tasks):
                 continue
             run(f"drive {label} {cond.town} {cond.weather}", [
@@ -205,7 +211,7 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
                 f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
                 "progress=false",
                 *_launcher(cfg)])
-    return root
+    return rows
 
 
 def run(cfg: DictConfig, out: Path) -> dict:
@@ -217,16 +223,17 @@ def run(cfg: DictConfig, out: Path) -> dict:
     runner = Runner(out, summary)
     data = collect_datasets(cfg, runner)
     test = data.get(cfg.test) if cfg.test else None
-    results, probes = None, {}
+    results, probes = [], {}
     encoders = pretrain(cfg, data, runner) if cfg.pretrain else {}
     if cfg.probe:
         probes = probe(cfg, encoders, labelled_subsets(cfg, data, runner), test, runner)
-        results = Path(cfg.out_dir) / "probe"
+        results = list(probes.values())
     if cfg.drive:
         results = drive(cfg, encoders, probes, runner)
-    if results is not None and summary is not None:
+    if results and summary is not None:  # the rows' folders in the config's order, which the table keeps
         title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
-        runner("report", ["arl-report", f"runs={results}", f"title='{title}'", f"name={cfg.name}_{cfg.scale.name}",
+        runner("report", ["arl-report", f"runs=[{','.join(map(str, results))}]", f"title='{title}'",
+                          f"name={cfg.name}_{cfg.scale.name}",
                           f"out_dir={report}"])
     if summary is None:
         return {"experiment": cfg.name, "scale": cfg.scale.name, "commands": str(runner.log_path)}

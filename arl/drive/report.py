@@ -66,7 +66,7 @@ def driving_table(run_dirs, metric: str = "success_rate") -> list[dict]:
     "tl": {...}}}}`` (``tl`` with the success rate only): labels that name a pre-training
     objective first, in the paper's order and with its names (``bc`` -> Behaviour
     Cloning, as in Tables 1 and 2), then the others in the order first seen."""
-    from arl.report.probes import row_label, sort_key
+    from arl.report.probes import paper_order, row_label
 
     if metric not in METRICS:
         raise ValueError(f"metric '{metric}' is not one of {', '.join(METRICS)}")
@@ -81,7 +81,7 @@ def driving_table(run_dirs, metric: str = "success_rate") -> list[dict]:
             c.setdefault("tl", []).extend(per.get("red_light_rate", [r["red_light_rate"]]))
     return [{"technique": row_label(name), "conditions": {k: {t: _stat(v) for t, v in c.items()}
                                                            for k, c in cells[name].items()}}
-            for name in sorted(cells, key=lambda n: (sort_key(n)[0], list(cells).index(n)))]
+            for name in paper_order(cells)]
 
 
 def _conditions(rows: list[dict]) -> list[str]:

@@ -22,7 +22,7 @@ def find_runs(folders) -> list[Path]:
             runs.append(folder)
         else:
             runs += sorted(p.parent for p in folder.rglob("probe.json") if (p.parent / "metrics.json").exists())
-    return sorted(set(runs))
+    return list(dict.fromkeys(runs))  # the order given, each run once
 
 
 def row_label(label: str) -> str:
@@ -35,10 +35,16 @@ def row_label(label: str) -> str:
     return f"{PRETRAINING[base]} {rest[:1].upper()}{rest[1:]}".strip()
 
 
-def sort_key(label: str):
-    """The paper's row order (no pre-training first, BC last), other labels after."""
-    base = label.split(" ")[0]
-    return (ORDER.index(base) if base in ORDER else len(ORDER), label)
+def paper_order(labels) -> list[str]:
+    """The paper's row order (no pre-training first, BC last), then the other labels;
+    labels of the same rank stay in the order given (an experiment's config order)."""
+    labels = list(labels)
+
+    def key(label):
+        base = label.split(" ")[0]
+        return ORDER.index(base) if base in ORDER else len(ORDER), labels.index(label)
+
+    return sorted(labels, key=key)
 
 
 def probe_table(folders) -> tuple[list[Row], list[Column]]:
@@ -64,7 +70,7 @@ def probe_table(folders) -> tuple[list[Row], list[Column]]:
         groups.setdefault(label, []).append(flat)
     cols = sorted(columns.values(), key=lambda c: (c.group != "F1", list(columns).index(c.key)))
     rows = []
-    for label in sorted(groups, key=sort_key):
+    for label in paper_order(groups):
         row = Row(row_label(label))
         for col in cols:
             row.values[col.key] = [flat.get(col.key) for flat in groups[label]]

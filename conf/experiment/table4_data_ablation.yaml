@@ -1,14 +1,15 @@
 # @package _global_
 # Table 4: BC pre-training on 0, 5, 20 and 50 h of expert data, fine-tuned with 0.5 h and
-# with 5 h of labels, driving in both towns.
+# with 5 h of labels, driving in both towns. Rows as in the paper: grouped by the labels
+# ("half hour labels, 20 h data"); at mini scale the sets are the mini twins of these.
 name: table4_data_ablation
 title: "Table 4: pre-training data (BC) against labelled data, driving success (%)"
 datasets: {h5: t1_5h, h20: t1_20h, h50: t1_50h, test: t1_test_1h}
 pretrain:
-  - {label: 0 h, objective: none, data: h50}
-  - {label: 5 h, objective: bc, data: h5}
-  - {label: 20 h, objective: bc, data: h20}
-  - {label: 50 h, objective: bc, data: h50}
+  - {label: no data, objective: none, data: h50}
+  - {label: 5 h data, objective: bc, data: h5}
+  - {label: 20 h data, objective: bc, data: h20}
+  - {label: 50 h data, objective: bc, data: h50}
 labelled: {from: h50, labels: [half_hour, five_hours]}
 test: test
 probe: {mode: finetune, seeds: [0]}

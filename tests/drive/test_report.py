@@ -99,3 +99,13 @@ def test_report_markdown_adds_route_completion_below_success(runs):
     assert success.startswith("**Table 3**") and "T.L." in success and "T.L." not in completion
     assert "| end_to_end (bc) | 92 ± 2 | 92 ± 2 | 92 ± 2 | - | - | - |" in completion
     assert "completion" not in written["csv"] + written["tex"]  # the paper's table only
+
+
+def test_other_rows_keep_the_order_of_the_folders_given(tmp_path):
+    """arl-experiment passes its rows' folders in config order (Table 4's labels first)."""
+    dirs = [_run(tmp_path, name, "town01", "train", "empty", [0.0], [0.0]) for name in ("b", "a", "c")]
+    for d, label in zip(dirs, ("half hour labels, no data", "half hour labels, 5 h data", "bc")):
+        r = json.loads((d / "results.json").read_text())
+        (d / "results.json").write_text(json.dumps({**r, "label": label}))
+    names = [r["technique"] for r in driving_table(dirs)]
+    assert names == ["Behaviour Cloning", "half hour labels, no data", "half hour labels, 5 h data"]
