@@ -1,0 +1,54 @@
+"""tools/psi_sensitivity.py: the ground-truth driver with a perturbed relative angle."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from arl import registry
+from arl.drive.benchmark import Task, run_tasks
+
+TOOL = Path(__file__).parents[2] / "tools" / "psi_sensitivity.py"
+
+
+@pytest.fixture(scope="module")
+def agent_cls():
+    spec = importlib.util.spec_from_file_location("psi_sensitivity", TOOL)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    agents = registry.registry("agents")
+    agents.register("perturbed_psi_test", module.PerturbedPsiAgent)
+    yield module.PerturbedPsiAgent
+    agents.unregister("perturbed_psi_test")
+
+
+def _params(gt_agent_cfg):
+    return {k: v for k, v in gt_agent_cfg.items() if k not in ("name", "affordances", "model_ckpt")}
+
+
+def test_bias_is_added_and_noise_repeats_per_episode(agent_cls, gt_agent_cfg):
+    info = {"affordances": {"relative_angle": 0.1, "pedestrian_hazard": 0, "vehicle_hazard": 0, "red_light": 0}}
+    biased = agent_cls(bias_deg=2.0, **_params(gt_agent_cfg))
+    assert biased.sensors == [] and biased.affordances({}, info)["relative_angle"] == pytest.approx(
+        0.1 + math.radians(2.0))
+    draws = []
+    for _ in range(2):
+        noisy = agent_cls(noise_deg=3.0, **_params(gt_agent_cfg))
+        noisy.reset()
+        draws.append([noisy.affordances({}, info)["relative_angle"] for _ in range(50)])
+    assert draws[0] == draws[1]
+    assert 0.5 * math.radians(3.0) < float(np.std(draws[0])) < 1.5 * math.radians(3.0)
+
+
+def test_a_biased_angle_drives_off_the_lane(agent_cls, gt_agent_cfg):
+    """The finding the tool reports: zero-mean noise is harmless, a constant bias is not."""
+    tasks = [Task(agent={**_params(gt_agent_cfg), "name": "perturbed_psi_test", "bias_deg": b, "noise_deg": n},
+                  town="town01", traffic="empty", weather="clear_noon", routes=[0], max_route_m=300.0)
+             for b, n in ((0.0, 3.0), (2.0, 0.0))]
+    noisy, biased = run_tasks(tasks, workers=1)
+    assert noisy[0].outcome == "success"
+    assert biased[0].outcome in ("off_route", "collision_static") and biased[0].completion < 60

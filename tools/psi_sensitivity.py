@@ -1,0 +1,98 @@
+"""How good must a predicted relative angle be to drive? The tuned controller, fed
+ground-truth affordances with a constant bias or per-frame noise added to psi.
+
+The driving tables at mini scale are 0 % although the fine-tuned models' psi errors are
+about 1 degree. This isolates psi: hazards stay true, only psi is perturbed. The
+controller keeps the lane by integrating its own lateral drift from psi, so a constant
+bias is integrated into a drift that it never sees, while zero-mean noise averages
+out. Writes docs/results/psi_sensitivity.{md,json}.
+
+    python tools/psi_sensitivity.py              # town01 empty, the 25 whole routes
+    python tools/psi_sensitivity.py --routes 5 --max-route-m 300
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from arl.plugins.agents.affordances import AffordanceAgent
+
+# (bias in degrees, noise std in degrees per frame)
+GRID = [(0.0, 0.0), (0.1, 0.0), (0.25, 0.0), (0.5, 0.0), (1.0, 0.0), (2.0, 0.0), (0.0, 1.0), (0.0, 3.0),
+        (0.25, 3.0)]
+
+
+class PerturbedPsiAgent(AffordanceAgent):
+    """The ground-truth affordance driver with psi + bias + N(0, noise^2), in degrees."""
+
+    def __init__(self, bias_deg: float = 0.0, noise_deg: float = 0.0, seed: int = 0, **agent):
+        super().__init__(**{**agent, "affordances": "ground_truth", "model_ckpt": None})
+        self.bias, self.noise = math.radians(bias_deg), math.radians(noise_deg)
+        self.seed, self.episode = seed, 0
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self) -> None:
+        super().reset()
+        self.rng = np.random.default_rng([self.seed, self.episode])  # the same noise whatever the order
+        self.episode += 1
+
+    def affordances(self, obs: dict, info: dict) -> dict:
+        a = dict(info["affordances"])
+        a["relative_angle"] = a["relative_angle"] + self.bias + self.noise * self.rng.standard_normal()
+        return a
+
+
+def main() -> None:
+    from arl import registry
+    from arl.config import conf_dir
+    from arl.drive.benchmark import Task, run_tasks
+    from arl.drive.results import summarise
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--town", default="town01")
+    ap.add_argument("--traffic", default="empty")
+    ap.add_argument("--routes", type=int, default=25)
+    ap.add_argument("--max-route-m", type=float, default=None)
+    ap.add_argument("--out", default="docs/results/psi_sensitivity")
+    args = ap.parse_args()
+    agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
+    agent.pop("affordances"), agent.pop("model_ckpt")
+    registry.registry("agents").register("perturbed_psi", PerturbedPsiAgent)  # in-process: one worker
+    tasks = [Task(agent={**agent, "name": "perturbed_psi", "bias_deg": b, "noise_deg": n}, town=args.town,
+                  traffic=args.traffic, weather="clear_noon", routes=list(range(args.routes)),
+                  max_route_m=args.max_route_m) for b, n in GRID]
+    t0 = time.perf_counter()
+    rows = []
+    for (bias, noise), eps in zip(GRID, run_tasks(tasks, workers=1, progress=True)):
+        res = summarise(eps, {})
+        rows.append({"bias_deg": bias, "noise_deg": noise, "success_rate": res["success_rate"],
+                     "route_completion": res["route_completion"],
+                     "failures": {k: v for k, v in res["outcomes"].items() if k != "success" and v}})
+    cmd = "python tools/psi_sensitivity.py" + "".join(
+        f" --{k.replace('_', '-')} {v}" for k, v in vars(args).items()
+        if k != "out" and v != ap.get_default(k))
+    doc = {"command": cmd, "condition": {k: v for k, v in vars(args).items() if k != "out"},
+           "agent": agent, "grid": rows, "seconds": round(time.perf_counter() - t0, 1)}
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps(doc, indent=1) + "\n")
+    lines = [f"# Driving from a perturbed relative angle ({args.town}, {args.traffic}, ground-truth hazards)", "",
+             f"Command: `{cmd}` ({doc['seconds']:.0f} s).", "",
+             "| psi bias ° | psi noise ° (per frame) | success % | completion % | failures |", "|---|---|---|---|---|"]
+    for r in rows:
+        fails = ", ".join(f"{k} {v}" for k, v in r["failures"].items()) or "none"
+        lines.append(f"| {r['bias_deg']:g} | {r['noise_deg']:g} | {r['success_rate']:.0f} | "
+                     f"{r['route_completion']:.1f} | {fails} |")
+    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
