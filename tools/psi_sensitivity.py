@@ -9,6 +9,13 @@ out. Writes docs/results/psi_sensitivity.{md,json}.
 
     python tools/psi_sensitivity.py              # town01 empty, the 25 whole routes
     python tools/psi_sensitivity.py --routes 5 --max-route-m 300
+
+``--models RUN...`` measures the other side instead: the psi error of arl-probe runs on
+the frames they see while they drive (the first 3 s, before the car has left its lane,
+and the whole episode), written to docs/results/psi_sensitivity_models.{md,json}:
+
+    python tools/psi_sensitivity.py --models runs/experiments/table3_driving_mini/probe/{none,inverse,bc}/seed0 \
+        --routes 3 --max-route-m 300
 """
 
 from __future__ import annotations
@@ -49,6 +56,55 @@ class PerturbedPsiAgent(AffordanceAgent):
         return a
 
 
+def model_errors(models: list[str], town: str, traffic: str, routes: int, max_route_m: float | None,
+                 seconds: float = 3.0) -> list[dict]:
+    """Per run and route: predicted minus true psi (degrees) while the model drives."""
+    from arl.config import conf_dir
+    from arl.drive.agent import build_agent
+    from arl.drive.benchmark import episode_seed
+    from arl.drive.episode import make_env, run_episode
+    from arl.drive.routes import route_spec
+
+    base = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
+    env = make_env(town, traffic, ["central"], None)
+    rows = []
+    for model in models:
+        agent = build_agent({**base, "affordances": "model", "model_ckpt": model})
+        for route in range(routes):
+            err: list[float] = []
+
+            def on_frame(obs, info, action):
+                err.append(agent.last_affordances["relative_angle"] - info["affordances"]["relative_angle"])
+
+            ep = run_episode(env, agent, town, traffic, route, route_spec(town, route, max_route_m), "clear_noon",
+                             seed=episode_seed(0, route, 0), repetition=0, on_frame=on_frame)
+            e = np.degrees(np.asarray(err))
+            first = e[: int(seconds / 0.05)]
+            rows.append({"model": model, "route": route, "outcome": ep.outcome, "completion": ep.completion,
+                         "frames": len(e), "first_s_mean_deg": round(float(first.mean()), 2),
+                         "mean_deg": round(float(e.mean()), 2), "mae_deg": round(float(np.abs(e).mean()), 2)})
+    return rows
+
+
+def write_model_errors(args) -> None:
+    t0 = time.perf_counter()
+    rows = model_errors(args.models, args.town, args.traffic, args.routes, args.max_route_m)
+    cmd = f"python tools/psi_sensitivity.py --models {' '.join(args.models)} --routes {args.routes}" + (
+        f" --max-route-m {args.max_route_m:g}" if args.max_route_m else "")
+    out = Path(f"{args.out}_models")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps({"command": cmd, "rows": rows,
+                                                    "seconds": round(time.perf_counter() - t0, 1)}, indent=1) + "\n")
+    lines = [f"# Predicted minus true psi while the model drives ({args.town}, {args.traffic})", "",
+             f"Command: `{cmd}`.", "",
+             "| model | route | outcome | completion % | frames | mean ° (first 3 s) | mean ° | MAE ° |",
+             "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['model']} | {r['route']} | {r['outcome']} | {r['completion']:.0f} | {r['frames']} | "
+              f"{r['first_s_mean_deg']:+.2f} | {r['mean_deg']:+.2f} | {r['mae_deg']:.2f} |" for r in rows]
+    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
 def main() -> None:
     from arl import registry
     from arl.config import conf_dir
@@ -60,8 +116,11 @@ def main() -> None:
     ap.add_argument("--traffic", default="empty")
     ap.add_argument("--routes", type=int, default=25)
     ap.add_argument("--max-route-m", type=float, default=None)
+    ap.add_argument("--models", nargs="+", help="arl-probe run folders: measure their psi error while driving")
     ap.add_argument("--out", default="docs/results/psi_sensitivity")
     args = ap.parse_args()
+    if args.models:
+        return write_model_errors(args)
     agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
     agent.pop("affordances"), agent.pop("model_ckpt")
     registry.registry("agents").register("perturbed_psi", PerturbedPsiAgent)  # in-process: one worker
@@ -77,8 +136,8 @@ def main() -> None:
                      "failures": {k: v for k, v in res["outcomes"].items() if k != "success" and v}})
     cmd = "python tools/psi_sensitivity.py" + "".join(
         f" --{k.replace('_', '-')} {v}" for k, v in vars(args).items()
-        if k != "out" and v != ap.get_default(k))
-    doc = {"command": cmd, "condition": {k: v for k, v in vars(args).items() if k != "out"},
+        if k not in ("out", "models") and v != ap.get_default(k))
+    doc = {"command": cmd, "condition": {k: v for k, v in vars(args).items() if k not in ("out", "models")},
            "agent": agent, "grid": rows, "seconds": round(time.perf_counter() - t0, 1)}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -16,13 +16,18 @@ TOOL = Path(__file__).parents[2] / "tools" / "psi_sensitivity.py"
 
 
 @pytest.fixture(scope="module")
-def agent_cls():
+def tool():
     spec = importlib.util.spec_from_file_location("psi_sensitivity", TOOL)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def agent_cls(tool):
     agents = registry.registry("agents")
-    agents.register("perturbed_psi_test", module.PerturbedPsiAgent)
-    yield module.PerturbedPsiAgent
+    agents.register("perturbed_psi_test", tool.PerturbedPsiAgent)
+    yield tool.PerturbedPsiAgent
     agents.unregister("perturbed_psi_test")
 
 
@@ -52,3 +57,24 @@ def test_a_biased_angle_drives_off_the_lane(agent_cls, gt_agent_cfg):
     noisy, biased = run_tasks(tasks, workers=1)
     assert noisy[0].outcome == "success"
     assert biased[0].outcome in ("off_route", "collision_static") and biased[0].completion < 60
+
+
+class StraightAhead:
+    """A stand-in arl-probe model: no hazard, psi 0.05 rad whatever it sees."""
+
+    def predict(self, images, speed, command):
+        assert images.shape == (1, 88, 200, 3)
+        return {"pedestrian_hazard": np.array([0]), "vehicle_hazard": np.array([0]), "red_light": np.array([0]),
+                "relative_angle": np.array([0.05], np.float32)}
+
+
+def test_model_errors_are_predicted_minus_true_psi_while_driving(tool, monkeypatch):
+    import arl.probe.model
+
+    monkeypatch.setattr(arl.probe.model.AffordanceModel, "load", classmethod(lambda cls, d: StraightAhead()))
+    (row,) = tool.model_errors(["runs/stand_in"], "town01", "empty", routes=1, max_route_m=40.0)
+    assert row["model"] == "runs/stand_in" and row["route"] == 0 and row["frames"] > 60
+    # the car starts aligned with its lane and the controller turns it against the constant
+    # 0.05 rad it is told: the true psi goes negative, so the error is at least 0.05 rad
+    assert row["first_s_mean_deg"] > math.degrees(0.05) - 0.5
+    assert row["mae_deg"] >= abs(row["mean_deg"]) and row["outcome"] != "success"
