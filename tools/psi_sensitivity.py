@@ -5,7 +5,10 @@ The driving tables at mini scale are 0 % although the fine-tuned models' psi err
 about 1 degree. This isolates psi: hazards stay true, only psi is perturbed. The
 controller keeps the lane by integrating its own lateral drift from psi, so a constant
 bias is integrated into a drift that it never sees, while zero-mean noise averages
-out. Writes docs/results/psi_sensitivity.{md,json}.
+out. Each perturbation is also driven with the look-ahead angle in place of psi (the
+angle to the route point 5 m ahead, ``labels["lookahead_angle"]``, the original CARLA
+code's definition), which answers to the car's offset from the lane centre. Writes
+docs/results/psi_sensitivity.{md,json}.
 
     python tools/psi_sensitivity.py              # town01 empty, the 25 whole routes
     python tools/psi_sensitivity.py --routes 5 --max-route-m 300
@@ -31,16 +34,23 @@ from omegaconf import OmegaConf
 
 from arl.plugins.agents.affordances import AffordanceAgent
 
-# (bias in degrees, noise std in degrees per frame)
-GRID = [(0.0, 0.0), (0.1, 0.0), (0.25, 0.0), (0.5, 0.0), (1.0, 0.0), (2.0, 0.0), (0.0, 1.0), (0.0, 3.0),
-        (0.25, 3.0)]
+# (bias in degrees, noise std in degrees per frame), for each angle the controller is fed
+PERTURBATIONS = [(0.0, 0.0), (0.1, 0.0), (0.25, 0.0), (0.5, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (0.0, 1.0),
+                 (0.0, 3.0), (0.25, 3.0)]
+ANGLES = ("relative_angle", "lookahead_angle")
+GRID = [(angle, b, n) for angle in ANGLES for b, n in PERTURBATIONS]
 
 
 class PerturbedPsiAgent(AffordanceAgent):
-    """The ground-truth affordance driver with psi + bias + N(0, noise^2), in degrees."""
+    """The ground-truth affordance driver with psi + bias + N(0, noise^2), in degrees;
+    ``angle="lookahead_angle"`` feeds the look-ahead angle in place of psi."""
 
-    def __init__(self, bias_deg: float = 0.0, noise_deg: float = 0.0, seed: int = 0, **agent):
+    def __init__(self, bias_deg: float = 0.0, noise_deg: float = 0.0, seed: int = 0,
+                 angle: str = "relative_angle", **agent):
         super().__init__(**{**agent, "affordances": "ground_truth", "model_ckpt": None})
+        if angle not in ANGLES:
+            raise ValueError(f"angle: '{angle}' is not one of {', '.join(ANGLES)}")
+        self.angle = angle
         self.bias, self.noise = math.radians(bias_deg), math.radians(noise_deg)
         self.seed, self.episode = seed, 0
         self.rng = np.random.default_rng(seed)
@@ -52,7 +62,7 @@ class PerturbedPsiAgent(AffordanceAgent):
 
     def affordances(self, obs: dict, info: dict) -> dict:
         a = dict(info["affordances"])
-        a["relative_angle"] = a["relative_angle"] + self.bias + self.noise * self.rng.standard_normal()
+        a["relative_angle"] = info["labels"][self.angle] + self.bias + self.noise * self.rng.standard_normal()
         return a
 
 
@@ -124,14 +134,14 @@ def main() -> None:
     agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
     agent.pop("affordances"), agent.pop("model_ckpt")
     registry.registry("agents").register("perturbed_psi", PerturbedPsiAgent)  # in-process: one worker
-    tasks = [Task(agent={**agent, "name": "perturbed_psi", "bias_deg": b, "noise_deg": n}, town=args.town,
-                  traffic=args.traffic, weather="clear_noon", routes=list(range(args.routes)),
-                  max_route_m=args.max_route_m) for b, n in GRID]
+    tasks = [Task(agent={**agent, "name": "perturbed_psi", "angle": angle, "bias_deg": b, "noise_deg": n},
+                  town=args.town, traffic=args.traffic, weather="clear_noon", routes=list(range(args.routes)),
+                  max_route_m=args.max_route_m) for angle, b, n in GRID]
     t0 = time.perf_counter()
     rows = []
-    for (bias, noise), eps in zip(GRID, run_tasks(tasks, workers=1, progress=True)):
+    for (angle, bias, noise), eps in zip(GRID, run_tasks(tasks, workers=1, progress=True)):
         res = summarise(eps, {})
-        rows.append({"bias_deg": bias, "noise_deg": noise, "success_rate": res["success_rate"],
+        rows.append({"angle": angle, "bias_deg": bias, "noise_deg": noise, "success_rate": res["success_rate"],
                      "route_completion": res["route_completion"],
                      "failures": {k: v for k, v in res["outcomes"].items() if k != "success" and v}})
     cmd = "python tools/psi_sensitivity.py" + "".join(
@@ -144,10 +154,11 @@ def main() -> None:
     out.with_suffix(".json").write_text(json.dumps(doc, indent=1) + "\n")
     lines = [f"# Driving from a perturbed relative angle ({args.town}, {args.traffic}, ground-truth hazards)", "",
              f"Command: `{cmd}` ({doc['seconds']:.0f} s).", "",
-             "| psi bias ° | psi noise ° (per frame) | success % | completion % | failures |", "|---|---|---|---|---|"]
+             "| angle fed as psi | bias ° | noise ° (per frame) | success % | completion % | failures |",
+             "|---|---|---|---|---|---|"]
     for r in rows:
         fails = ", ".join(f"{k} {v}" for k, v in r["failures"].items()) or "none"
-        lines.append(f"| {r['bias_deg']:g} | {r['noise_deg']:g} | {r['success_rate']:.0f} | "
+        lines.append(f"| {r['angle']} | {r['bias_deg']:g} | {r['noise_deg']:g} | {r['success_rate']:.0f} | "
                      f"{r['route_completion']:.1f} | {fails} |")
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

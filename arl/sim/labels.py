@@ -26,6 +26,21 @@ def relative_angle(lane_yaw: float, car_yaw: float) -> float:
     return (lane_yaw - car_yaw + math.pi) % (2 * math.pi) - math.pi
 
 
+LOOKAHEAD_M = 5.0
+
+
+def lookahead_angle(ego, target_x: float, target_y: float) -> float:
+    """The angle from the car's heading to a route point ahead, > 0 when the point lies
+    left of the nose (the sign of ``relative_angle`` when the lane turns left).
+
+    Not one of the four affordances: it is what the original CARLA code computed as the
+    relative angle (towards the next waypoint), and unlike psi it also answers to the
+    car's offset from the lane centre, so a controller fed a biased value settles beside
+    the centre line instead of drifting off it (tools/psi_sensitivity.py measures both).
+    """
+    return relative_angle(math.atan2(target_y - ego[1], target_x - ego[0]), ego[2])
+
+
 def _ahead(ego, x, y, cone: float):
     dx, dy = x - ego[0], y - ego[1]
     d = np.hypot(dx, dy)

@@ -297,6 +297,7 @@ class World:
             "route_progress": float(min(1.0, max(0.0, (self.route_pos - self.route.start) / self.route.length))),
             "route_completed": bool(done),
             "distance_from_route": float(self.route_dist),
+            "lookahead_angle": L.lookahead_angle(ego, *self.route.point(self.route_pos + L.LOOKAHEAD_M)[:2]),
             "time_s": float(self.t),
         }
 

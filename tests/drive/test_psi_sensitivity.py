@@ -36,7 +36,8 @@ def _params(gt_agent_cfg):
 
 
 def test_bias_is_added_and_noise_repeats_per_episode(agent_cls, gt_agent_cfg):
-    info = {"affordances": {"relative_angle": 0.1, "pedestrian_hazard": 0, "vehicle_hazard": 0, "red_light": 0}}
+    info = {"affordances": {"relative_angle": 0.1, "pedestrian_hazard": 0, "vehicle_hazard": 0, "red_light": 0},
+            "labels": {"relative_angle": 0.1, "lookahead_angle": -0.3}}
     biased = agent_cls(bias_deg=2.0, **_params(gt_agent_cfg))
     assert biased.sensors == [] and biased.affordances({}, info)["relative_angle"] == pytest.approx(
         0.1 + math.radians(2.0))
@@ -46,16 +47,23 @@ def test_bias_is_added_and_noise_repeats_per_episode(agent_cls, gt_agent_cfg):
         noisy.reset()
         draws.append([noisy.affordances({}, info)["relative_angle"] for _ in range(50)])
     assert draws[0] == draws[1]
+    lookahead = agent_cls(bias_deg=1.0, angle="lookahead_angle", **_params(gt_agent_cfg))
+    assert lookahead.affordances({}, info)["relative_angle"] == pytest.approx(-0.3 + math.radians(1.0))
+    with pytest.raises(ValueError, match="angle: 'yaw' is not one of relative_angle, lookahead_angle"):
+        agent_cls(angle="yaw", **_params(gt_agent_cfg))
     assert 0.5 * math.radians(3.0) < float(np.std(draws[0])) < 1.5 * math.radians(3.0)
 
 
-def test_a_biased_angle_drives_off_the_lane(agent_cls, gt_agent_cfg):
-    """The finding the tool reports: zero-mean noise is harmless, a constant bias is not."""
-    tasks = [Task(agent={**_params(gt_agent_cfg), "name": "perturbed_psi_test", "bias_deg": b, "noise_deg": n},
+def test_a_biased_psi_drives_off_the_lane_and_a_biased_lookahead_does_not(agent_cls, gt_agent_cfg):
+    """The finding the tool reports: zero-mean noise is harmless, a constant bias on psi
+    is not, the same bias on the look-ahead angle is."""
+    tasks = [Task(agent={**_params(gt_agent_cfg), "name": "perturbed_psi_test", "bias_deg": b, "noise_deg": n,
+                         "angle": angle},
                   town="town01", traffic="empty", weather="clear_noon", routes=[0], max_route_m=300.0)
-             for b, n in ((0.0, 3.0), (2.0, 0.0))]
-    noisy, biased = run_tasks(tasks, workers=1)
-    assert noisy[0].outcome == "success"
+             for angle, b, n in (("relative_angle", 0.0, 3.0), ("relative_angle", 2.0, 0.0),
+                                 ("lookahead_angle", 2.0, 0.0))]
+    noisy, biased, lookahead = run_tasks(tasks, workers=1)
+    assert noisy[0].outcome == "success" and lookahead[0].outcome == "success"
     assert biased[0].outcome in ("off_route", "collision_static") and biased[0].completion < 60
 
 

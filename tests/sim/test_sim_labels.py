@@ -133,3 +133,25 @@ def test_collision_geometry():
     solid[50:, :] = True
     assert L.hits_static((10.0, 10.0, 0.0, 2.25, 0.95), solid, 0.0, 0.0, 0.25) is False
     assert L.hits_static((10.0, 12.0, 0.0, 2.25, 0.95), solid, 0.0, 0.0, 0.25) is True
+
+
+def test_lookahead_angle_answers_to_the_offset_that_psi_ignores(straight):
+    rm, lane, _, (x, y, yaw) = straight
+    tx, ty, _ = rm.paths.pose1(lane, 20.0 + L.LOOKAHEAD_M)
+    for lat in (-0.5, 0.5):  # right of the centre line, then left; parallel to it
+        cx, cy, cyaw = rm.paths.pose1(lane, 20.0, lat)
+        assert L.relative_angle(yaw, cyaw) == pytest.approx(0.0, abs=1e-9)
+        expected = -math.copysign(math.atan(0.5 / L.LOOKAHEAD_M), lat)  # the point ahead lies back across
+        assert L.lookahead_angle((cx, cy, cyaw), tx, ty) == pytest.approx(expected, abs=1e-6)
+    # on the centre line, the nose turned 0.1 rad left: both angles say the same
+    assert L.lookahead_angle((x, y, yaw + 0.1), tx, ty) == pytest.approx(L.relative_angle(yaw, yaw + 0.1))
+
+
+def test_world_labels_carry_the_lookahead_angle():
+    from arl.drive.episode import make_env
+
+    env = make_env("town01", "empty")
+    _, info = env.reset(seed=3)
+    angle = info["labels"]["lookahead_angle"]
+    assert isinstance(angle, float) and abs(angle) < 0.5
+    assert "lookahead_angle" not in info["affordances"]  # not a fifth affordance
