@@ -343,7 +343,7 @@ def test_import_carla_crops_and_maps_measurements(tmp_path):
     assert meta["command"] == "right" and metas["e000000_f000000"]["command"] == "left"
     assert meta["speed"] == 5.0 and meta["action"] == {"steer": -0.1, "throttle": 0.5, "brake": 0.0}
     assert meta["affordances"] == {"pedestrian_hazard": 0, "vehicle_hazard": 1, "red_light": 0,
-                                   "relative_angle": 0.02}
+                                   "relative_angle": -0.02}  # arl's sign: > 0 in a left bend
     assert (meta["town"], meta["weather"], meta["policy"]) == ("town01", "unknown", "expert")
     with tarfile.open(tmp_path / "out" / "shard-000000.tar") as tar:
         img = np.asarray(Image.open(tar.extractfile("e000000_f000000.central.jpg")))

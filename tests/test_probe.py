@@ -46,9 +46,9 @@ def test_angle_mae_split_by_ground_truth():
     t, p = rng.normal(0, 0.2, 500), rng.normal(0, 0.2, 500)
     got = angle_mae_split(torch.tensor(t), torch.tensor(p))
     err = np.degrees(np.abs(p - t))
-    assert math.isclose(got["left"], err[t < -0.1].mean(), rel_tol=1e-9)
+    assert math.isclose(got["left"], err[t > 0.1].mean(), rel_tol=1e-9)  # arl's psi is > 0 in a left bend
     assert math.isclose(got["straight"], err[np.abs(t) <= 0.1].mean(), rel_tol=1e-9)
-    assert math.isclose(got["right"], err[t > 0.1].mean(), rel_tol=1e-9)
+    assert math.isclose(got["right"], err[t < -0.1].mean(), rel_tol=1e-9)
     assert math.isclose(got["all"], err.mean(), rel_tol=1e-9)
 
 

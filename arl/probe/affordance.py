@@ -108,9 +108,16 @@ def f1_positive(target: torch.Tensor, prediction: torch.Tensor) -> float | None:
 
 
 def angle_mae_split(target: torch.Tensor, prediction: torch.Tensor, split_rad: float = 0.1) -> dict:
-    """MAE in degrees overall and by the ground truth: left < -split, right > split."""
+    """MAE in degrees overall and by the ground truth: left turns psi > split, right
+    turns psi < -split, straight between.
+
+    The paper's rule reads "left if psi < -0.1 rad": in the original CARLA code psi is
+    negative when the road bends left. arl's psi has the other sign (> 0 when the nose
+    points right of the lane, as it does in a left bend; imported CARLA data is negated
+    to match), so the same regimes are psi > 0.1 for left and psi < -0.1 for right.
+    """
     err = (prediction.double() - target.double()).abs() * (180.0 / math.pi)
-    parts = {"left": target < -split_rad, "straight": target.abs() <= split_rad, "right": target > split_rad}
+    parts = {"left": target > split_rad, "straight": target.abs() <= split_rad, "right": target < -split_rad}
     out = {name: (float(err[m].mean()) if m.any() else float("nan")) for name, m in parts.items()}
     out["all"] = float(err.mean()) if len(err) else float("nan")
     return out
