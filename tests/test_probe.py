@@ -64,6 +64,7 @@ def test_linear_probe_recovers_a_known_answer():
     w = torch.randn(512, generator=g) / 512 ** 0.5
     labels = {"pedestrian_hazard": (z[:, 0] > 1.0).long(), "vehicle_hazard": (z[:, 1] + z[:, 2] > 0).long(),
               "red_light": (z[:, 3] < -0.5).long(), "relative_angle": z @ w * 0.2}
+    torch.manual_seed(0)  # the heads' initial weights, as arl-probe seeds them (not whatever earlier tests left)
     model = AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR), "linear")
     train = {"z": z[:20000], "labels": {k: v[:20000] for k, v in labels.items()}}
     fit_linear(model, train, steps=4000, batch_size=120, lr=1e-2, lr_milestones=[3000], lr_gamma=0.2, seed=0,
