@@ -58,7 +58,8 @@ def test_class_weights_from_label_frequency():
 
 
 def test_linear_probe_recovers_a_known_answer():
-    """Separable labels and a linear angle: the probe must find them (F1 ~ 1, MAE ~ 0)."""
+    """Separable labels and a linear angle: the probe must find them (F1 > 0.9, and an
+    angle MAE under 30 % of predicting zero; 4,000 L1 steps do not take it to 0)."""
     g = torch.Generator().manual_seed(0)
     z = torch.randn(22000, 512, generator=g)  # enough frames that 512 dimensions cannot overfit
     w = torch.randn(512, generator=g) / 512 ** 0.5
