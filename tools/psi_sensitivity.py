@@ -66,17 +66,26 @@ class PerturbedPsiAgent(AffordanceAgent):
         return a
 
 
+def controller_config() -> dict:
+    """The committed affordance controller (conf/agent/affordances.yaml), its source unset."""
+    from arl.config import conf_dir
+
+    agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
+    agent.pop("affordances"), agent.pop("model_ckpt")
+    return agent
+
+
 def model_errors(models: list[str], town: str, traffic: str, routes: int, max_route_m: float | None,
                  seconds: float = 3.0) -> list[dict]:
     """Per run and route: predicted minus true psi (degrees) while the model drives."""
-    from arl.config import conf_dir
     from arl.drive.agent import build_agent
     from arl.drive.benchmark import episode_seed
     from arl.drive.episode import make_env, run_episode
     from arl.drive.routes import route_spec
 
-    base = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
+    base = controller_config()
     env = make_env(town, traffic, ["central"], None)
+    first_frames = int(round(seconds / env.unwrapped.world.dt))
     rows = []
     for model in models:
         agent = build_agent({**base, "affordances": "model", "model_ckpt": model})
@@ -89,7 +98,7 @@ def model_errors(models: list[str], town: str, traffic: str, routes: int, max_ro
             ep = run_episode(env, agent, town, traffic, route, route_spec(town, route, max_route_m), "clear_noon",
                              seed=episode_seed(0, route, 0), repetition=0, on_frame=on_frame)
             e = np.degrees(np.asarray(err))
-            first = e[: int(seconds / 0.05)]
+            first = e[:first_frames]
             rows.append({"model": model, "route": route, "outcome": ep.outcome, "completion": ep.completion,
                          "frames": len(e), "first_s_mean_deg": round(float(first.mean()), 2),
                          "mean_deg": round(float(e.mean()), 2), "mae_deg": round(float(np.abs(e).mean()), 2)})
@@ -117,7 +126,6 @@ def write_model_errors(args) -> None:
 
 def main() -> None:
     from arl import registry
-    from arl.config import conf_dir
     from arl.drive.benchmark import Task, run_tasks
     from arl.drive.results import summarise
 
@@ -131,8 +139,7 @@ def main() -> None:
     args = ap.parse_args()
     if args.models:
         return write_model_errors(args)
-    agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
-    agent.pop("affordances"), agent.pop("model_ckpt")
+    agent = controller_config()
     registry.registry("agents").register("perturbed_psi", PerturbedPsiAgent)  # in-process: one worker
     tasks = [Task(agent={**agent, "name": "perturbed_psi", "angle": angle, "bias_deg": b, "noise_deg": n},
                   town=args.town, traffic=args.traffic, weather="clear_noon", routes=list(range(args.routes)),

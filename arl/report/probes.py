@@ -38,13 +38,11 @@ def row_label(label: str) -> str:
 def paper_order(labels) -> list[str]:
     """The paper's row order (no pre-training first, BC last), then the other labels;
     labels of the same rank stay in the order given (an experiment's config order)."""
-    labels = list(labels)
-
-    def key(label):
+    def rank(label):
         base = label.split(" ")[0]
-        return ORDER.index(base) if base in ORDER else len(ORDER), labels.index(label)
+        return ORDER.index(base) if base in ORDER else len(ORDER)
 
-    return sorted(labels, key=key)
+    return sorted(labels, key=rank)  # sorted() is stable: equal ranks keep the order given
 
 
 def probe_table(folders) -> tuple[list[Row], list[Column]]:

@@ -1,3 +1,0 @@
-- runs=runs/drive/gt_full
-- out_dir=docs/results
-- name=ground_truth_benchmark
