@@ -2,13 +2,37 @@
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 from pathlib import Path
 
 import lightning as L
 import torch
 
 from .format import CAMERAS, DatasetError, read_manifest
+from .jpeg import check_decode, decode_batch
 from .pipeline import ShardStream, StreamSpec, shard_urls
+
+#: loader workers that ``num_workers: auto`` starts per GPU, at most (at ~2,000 images/s
+#: each, 12 decode more than a GPU trains on); each rank's main process keeps a core
+AUTO_WORKERS_GPU = 12
+AUTO_WORKERS_CPU = 2  # on a CPU the training itself needs the cores
+
+
+class SharedEpoch(torch.utils.data.IterableDataset):
+    """The stream as persistent workers see it.
+
+    A worker's copy of the stream is made once, when it starts; the epoch number, which
+    picks the shard and buffer shuffles, reaches it through shared memory instead.
+    """
+
+    def __init__(self, stream: ShardStream):
+        self.stream = stream
+        self.epoch = multiprocessing.RawValue("q", 0)
+
+    def __iter__(self):
+        self.stream.epoch = self.epoch.value
+        return iter(self.stream)
 
 
 class EpochLoader:
@@ -16,8 +40,9 @@ class EpochLoader:
 
     Ranks may hold slightly different sample counts; stopping all of them at the same
     batch count keeps DDP in step and never repeats a sample within an epoch. The epoch
-    number is handed to the stream before the workers start, so shard and buffer
-    shuffles differ between epochs yet are reproducible.
+    number is handed to the stream before each epoch starts, so shard and buffer
+    shuffles differ between epochs yet are reproducible. The workers persist from one
+    epoch to the next (``SharedEpoch``) instead of being started again for each.
     """
 
     def __init__(self, stream: ShardStream, num_workers: int, pin_memory: bool):
@@ -26,6 +51,8 @@ class EpochLoader:
         self.pin_memory = pin_memory
         self.length = stream.epoch_batches()
         self.epoch = 0
+        self._shared = SharedEpoch(stream)
+        self._loader = None
 
     def __len__(self) -> int:
         return self.length
@@ -39,25 +66,50 @@ class EpochLoader:
         self.epoch = int(state["epoch"])
 
     def __iter__(self):
-        self.stream.epoch = self.epoch
+        self._shared.epoch.value = self.epoch
         self.epoch += 1
-        loader = torch.utils.data.DataLoader(
-            self.stream, batch_size=None, num_workers=self.num_workers,
-            pin_memory=self.pin_memory, prefetch_factor=4 if self.num_workers else None,
-            persistent_workers=False)
-        for i, batch in enumerate(loader):
+        if self._loader is None:
+            self._loader = torch.utils.data.DataLoader(
+                self._shared, batch_size=None, num_workers=self.num_workers,
+                pin_memory=self.pin_memory, prefetch_factor=4 if self.num_workers else None,
+                persistent_workers=self.num_workers > 0)
+        for i, batch in enumerate(self._loader):
             if i >= self.length:
                 break
             yield batch
 
+    def close(self) -> None:
+        """Lets the persistent workers go (once no iteration over this loader is open)."""
+        self._loader = None
+
+
+def _on_gpu(trainer) -> bool:
+    if trainer is not None:
+        return trainer.strategy.root_device.type == "cuda"
+    return torch.cuda.is_available()
+
+
+def auto_workers(on_gpu: bool, ranks: int = 1) -> int:
+    """``num_workers: auto``: on a GPU the cores of each rank less one for its main
+    process, at most AUTO_WORKERS_GPU; on a CPU AUTO_WORKERS_CPU."""
+    if not on_gpu:
+        return AUTO_WORKERS_CPU
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(1, min(AUTO_WORKERS_GPU, cores // max(1, ranks) - 1))
+
 
 class ShardDataModule(L.LightningDataModule):
-    """Frames (``pairs=False``) or within-episode (t, t+k) pairs from a dataset folder."""
+    """Frames (``pairs=False``) or within-episode (t, t+k) pairs from a dataset folder.
+
+    ``num_workers`` and ``pin_memory`` take ``auto``, decided when training starts by
+    whether the batches go to a GPU (``auto_workers``; memory pinned on a GPU).
+    """
 
     def __init__(self, train: str, batch_size: int = 120,
-                 num_workers: int = 0, pairs: bool = False, offset: int = 5,
+                 num_workers: int | str = 0, pairs: bool = False, offset: int = 5,
                  cameras: tuple[str, ...] | list[str] = ("central",), shuffle_buffer: int = 1000,
-                 on_error: str = "raise", seed: int = 0, pin_memory: bool = False):
+                 on_error: str = "raise", seed: int = 0, pin_memory: bool | str = "auto",
+                 decode: str = "workers"):
         super().__init__()
         if not train:
             raise DatasetError("data.train is not set: give the dataset folder, e.g. data.train=DATA")
@@ -66,11 +118,30 @@ class ShardDataModule(L.LightningDataModule):
                 raise DatasetError(f"data.cameras: unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
         if offset < 1:
             raise DatasetError(f"data.offset must be >= 1, not {offset}")
+        if num_workers != "auto" and (isinstance(num_workers, bool) or not isinstance(num_workers, int)
+                                      or num_workers < 0):
+            raise DatasetError(f"data.num_workers must be auto or a number >= 0, not '{num_workers}'")
+        if pin_memory not in ("auto", True, False):
+            raise DatasetError(f"data.pin_memory must be auto, true or false, not '{pin_memory}'")
         self.train_dir = train
-        self.batch_size, self.num_workers, self.seed, self.pin_memory = batch_size, num_workers, seed, pin_memory
+        self.batch_size, self.seed = batch_size, seed
+        self._num_workers, self._pin_memory = num_workers, pin_memory
         self.spec = StreamSpec(pairs=pairs, offset=offset, cameras=tuple(cameras),
-                               shuffle_buffer=shuffle_buffer, on_error=on_error)
+                               shuffle_buffer=shuffle_buffer, on_error=on_error, decode=check_decode(decode))
         self.manifest: dict | None = None
+
+    @property
+    def num_workers(self) -> int:
+        if self._num_workers != "auto":
+            return self._num_workers
+        trainer = getattr(self, "trainer", None)
+        return auto_workers(_on_gpu(trainer), trainer.world_size if trainer is not None else 1)
+
+    @property
+    def pin_memory(self) -> bool:
+        if self._pin_memory != "auto":
+            return self._pin_memory
+        return _on_gpu(getattr(self, "trainer", None))
 
     def _rank(self) -> tuple[int, int]:
         trainer = getattr(self, "trainer", None)
@@ -101,4 +172,11 @@ class ShardDataModule(L.LightningDataModule):
 
     def train_dataloader(self):
         return EpochLoader(self.stream(self.train_dir, shuffle=True), self.num_workers, self.pin_memory)
+
+    def on_before_batch_transfer(self, batch, dataloader_idx: int):
+        """``decode=device``: the JPEG bytes become pixels on the training device (while
+        they are still on the CPU, as torchvision's decoder wants them)."""
+        if self.spec.decode != "device":
+            return batch
+        return decode_batch(batch, self.trainer.strategy.root_device, self.spec.on_error)
 

@@ -21,7 +21,7 @@ import simplejpeg
 import torch
 import webdataset as wds
 
-from . import tar
+from . import jpeg, tar
 from .format import COMMANDS, IMAGE_SIZE, DatasetError, missing_meta_keys
 
 CAMERA_YAW_DEG = {"central": 0.0, "left": -30.0, "right": 30.0}
@@ -54,6 +54,7 @@ class StreamSpec:
     cameras: tuple[str, ...] = ("central",)
     shuffle_buffer: int = 1000
     on_error: str = "raise"  # or "skip": bad samples are counted and left out
+    decode: str = "workers"  # or "device": images stay JPEG bytes (arl.data.jpeg)
 
     def samples_in(self, shard: dict) -> int:
         frames = shard["frames"]
@@ -88,8 +89,9 @@ def read_samples(url: str, errors: ErrorCounter) -> Iterator[dict]:
         errors(f"{url}: corrupt or truncated tar ({exc})")
 
 
-def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> dict | None:
-    """A decoded frame: uint8 CHW images per camera plus the meta fields training needs."""
+def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter, keep_jpeg: bool = False) -> dict | None:
+    """A decoded frame: uint8 HWC images per camera (with ``keep_jpeg``, their checked
+    JPEG bytes) plus the meta fields training needs."""
     where = f"{raw.get('__url__', '?')}: sample '{raw.get('__key__', '?')}'"
     if "meta.json" not in raw:
         errors(f"{where} has no 'meta.json'")
@@ -110,12 +112,16 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> d
             errors(f"{where} has no '{member}' (data.cameras asks for it)")
             return None
         try:
-            img = simplejpeg.decode_jpeg(raw[member])
+            if keep_jpeg:
+                img, shape = bytes(raw[member]), jpeg.header_shape(raw[member])
+            else:
+                img = simplejpeg.decode_jpeg(raw[member])
+                shape = img.shape
         except ValueError as exc:
             errors(f"{where}: '{member}' is not a readable JPEG ({exc})")
             return None
-        if img.shape != (*IMAGE_SIZE, 3):
-            errors(f"{where}: '{member}' is {img.shape[:2]} pixels, not {IMAGE_SIZE}")
+        if shape != (*IMAGE_SIZE, 3):
+            errors(f"{where}: '{member}' is {shape[:2]} pixels, not {IMAGE_SIZE}")
             return None
         images[cam] = img
     if meta["command"] not in _COMMAND_INDEX:
@@ -202,10 +208,10 @@ class ShardStream(torch.utils.data.IterableDataset):
         return iter(wds.DataPipeline(*stages))
 
     def _items(self, shards: list[int]):
-        cams = self.spec.cameras
+        cams, keep_jpeg = self.spec.cameras, self.spec.decode == "device"
         for i in shards:
             raw = read_samples(self.urls[i], self.errors)
-            frames = (f for f in (decode_frame(r, cams, self.errors) for r in raw) if f is not None)
+            frames = (f for f in (decode_frame(r, cams, self.errors, keep_jpeg) for r in raw) if f is not None)
             if self.spec.pairs:
                 for a, b in pair_frames(frames, self.spec.offset):
                     for cam in cams:
@@ -217,9 +223,13 @@ class ShardStream(torch.utils.data.IterableDataset):
 
 
 def collate_views(views: list[dict]) -> dict[str, torch.Tensor]:
-    """Images stay uint8; HWC stacked and viewed as NCHW is already channels-last."""
-    images = torch.from_numpy(np.stack([v["image"] for v in views])).permute(0, 3, 1, 2)
-    return {"image": images, "key": [v["key"] for v in views], "meta": [v["meta"] for v in views],
+    """Images stay uint8; HWC stacked and viewed as NCHW is already channels-last.
+    JPEG bytes (``decode=device``) are packed for arl.data.jpeg.decode_batch."""
+    if isinstance(views[0]["image"], bytes):
+        pixels = jpeg.pack([v["image"] for v in views])
+    else:
+        pixels = {"image": torch.from_numpy(np.stack([v["image"] for v in views])).permute(0, 3, 1, 2)}
+    return {**pixels, "key": [v["key"] for v in views], "meta": [v["meta"] for v in views],
             "url": [v["url"] for v in views],
             "speed": torch.tensor([v["speed"] for v in views], dtype=torch.float32),
             "command": torch.tensor([v["command"] for v in views], dtype=torch.long),
