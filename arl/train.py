@@ -17,11 +17,12 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.config import ConfigError, accepted_parameters, build_plugin, check_keys, to_kwargs
 from arl.data.datamodule import ShardDataModule
+from arl.nn.compile import compile_encoder, compile_mode
 
 log = logging.getLogger("arl.train")
 
 TOP_LEVEL = {"task", "seed", "out_dir", "resume", "encoder", "objective", "data", "trainer",
-             "logger", "callbacks", "experiment", "debug"}
+             "logger", "callbacks", "experiment", "debug", "compile"}
 
 
 class ConfigInCheckpoint(L.Callback):
@@ -98,6 +99,9 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         return {"encoder": str(path), "steps": 0}
 
     data = ShardDataModule(**to_kwargs(cfg.data), pairs=objective.needs_pairs, seed=cfg.seed)
+    mode = compile_mode(cfg.compile)
+    if mode:
+        compile_encoder(objective.encoder, mode)
     trainer = build_trainer(cfg, run_dir)
     ckpt = resume_checkpoint(cfg, run_dir)
     if ckpt:

@@ -18,3 +18,6 @@ seed: 0
 out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}
 # auto: resume when out_dir has checkpoints/last.ckpt; never: refuse such a folder
 resume: auto
+# torch.compile the encoder's trunk: false, true (torch's default mode) or a mode name
+# (reduce-overhead, max-autotune, max-autotune-no-cudagraphs); a minute or so of compiling first
+compile: false

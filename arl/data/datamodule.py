@@ -13,7 +13,7 @@ from .format import CAMERAS, DatasetError, read_manifest
 from .jpeg import check_decode, decode_batch
 from .pipeline import ShardStream, StreamSpec, shard_urls
 
-#: loader workers that ``num_workers: auto`` starts per GPU, at most (at ~2,000 images/s
+#: loader workers that ``num_workers: auto`` starts per GPU, at most (at an estimated 2,000 images/s
 #: each, 12 decode more than a GPU trains on); each rank's main process keeps a core
 AUTO_WORKERS_GPU = 12
 AUTO_WORKERS_CPU = 2  # on a CPU the training itself needs the cores

@@ -27,7 +27,10 @@ class Objective(L.LightningModule):
         self.lr, self.lr_milestones, self.lr_gamma, self.weight_decay = lr, list(lr_milestones), lr_gamma, weight_decay
 
     def configure_optimizers(self):
-        opt = torch.optim.Adam(self.parameters(), lr=self.lr, weight_decay=self.weight_decay)
+        # Lightning calls this once the module is on its device; on a GPU the fused Adam
+        # (the whole update in one kernel pass) is the fastest of torch's implementations
+        opt = torch.optim.Adam(self.parameters(), lr=self.lr, weight_decay=self.weight_decay,
+                               fused=self.device.type == "cuda" or None)
         sched = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=self.lr_milestones, gamma=self.lr_gamma)
         return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
 

@@ -74,6 +74,11 @@ def _json_safe(obj):
     return None if isinstance(obj, float) and math.isnan(obj) else obj
 
 
+def device_of(cfg: DictConfig) -> str:
+    """Where features and test predictions are computed: the trainer's GPU if it has one."""
+    return "cuda" if cfg.trainer.accelerator in ("gpu", "cuda", "auto") and torch.cuda.is_available() else "cpu"
+
+
 def run(cfg: DictConfig, run_dir: Path) -> dict:
     check_keys(cfg, TOP_LEVEL, "")
     check_keys(cfg.data, DATA_KEYS, "data.")
@@ -91,7 +96,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     optim = {"lr": cfg.lr, "lr_milestones": list(cfg.lr_milestones), "lr_gamma": cfg.lr_gamma}
     data = cfg.data
     if cfg.mode == "linear":
-        kw = {"num_workers": data.num_workers, "progress": bool(cfg.progress)}
+        kw = {"num_workers": data.num_workers, "progress": bool(cfg.progress), "device": device_of(cfg)}
         train = cached_features(encoder, cfg.encoder_ckpt, data.train, affordances, cfg.feature_cache, **kw)
         test = cached_features(encoder, cfg.encoder_ckpt, data.test, affordances, cfg.feature_cache, **kw)
         fit_linear(model, train, steps=cfg.steps, batch_size=cfg.batch_size, seed=cfg.seed,
@@ -112,7 +117,8 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         trainer.fit(tuner, datamodule=dm, weights_only=True)
         test_dm = ShardDataModule(data.test, batch_size=cfg.batch_size, num_workers=0, shuffle_buffer=0)
         stream = test_dm.stream(data.test, shuffle=False, drop_last=False)
-        outputs, labels, keys = predict_stream(model, torch.utils.data.DataLoader(stream, batch_size=None))
+        outputs, labels, keys = predict_stream(model, torch.utils.data.DataLoader(stream, batch_size=None),
+                                               device_of(cfg))
     metrics, preds = evaluate(affordances, outputs, labels)
     (run_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=1))
     write_predictions(run_dir / "predictions.csv", keys, affordances, labels, preds)

@@ -9,7 +9,7 @@ pretrain_steps: 100000
 lr_halve_at: 75000
 batch_size: 120
 cameras: [central, left, right]
-loader_workers: 8
+loader_workers: 12    # of 16 cores (a worker loads ~1,500-2,000 images/s on a dev-box core); tools/gpu_check.sh measures 4, 8, 16
 labels:
   one_percent: 0.01
   ten_percent: 0.1
