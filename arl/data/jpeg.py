@@ -75,6 +75,41 @@ def _stack(images: list[torch.Tensor]) -> torch.Tensor:
     return torch.stack(images)
 
 
+_STREAMS: dict[torch.device, "torch.cuda.Stream"] = {}
+
+
+def _decode_stacked(images: list[torch.Tensor], sizes: list[int], device: torch.device) -> list[torch.Tensor]:
+    """The images decoded and stacked per view (``sizes`` images each), on ``device``.
+
+    On a GPU this runs on a stream of its own. torchvision's nvJPEG decoder allocates its
+    outputs on the current stream but writes them from a private stream that does not
+    wait for it (pytorch/vision#9606): on the training stream it could be handed memory
+    that queued training kernels have yet to read. This stream's memory has no such
+    readers: its own work is finished first (synchronize), and the training stream's
+    use of the images is recorded on them (record_stream), so their memory is not
+    handed out again before the training stream is done with it.
+    """
+    if device.type != "cuda":
+        return _stacks(_decode(images, device), sizes)
+    stream = _STREAMS.setdefault(device, torch.cuda.Stream(device))
+    training = torch.cuda.current_stream(device)
+    stream.synchronize()
+    with torch.cuda.stream(stream):
+        out = _stacks(_decode(images, device), sizes)
+    for image in out:
+        image.record_stream(training)
+    training.wait_stream(stream)
+    return out
+
+
+def _stacks(decoded: list[torch.Tensor], sizes: list[int]) -> list[torch.Tensor]:
+    out, start = [], 0
+    for n in sizes:
+        out.append(_stack(decoded[start:start + n]))
+        start += n
+    return out
+
+
 def _select(d: dict, keep: list[int], n: int) -> dict:
     """Rows ``keep`` of every per-sample field of a batch (nested t and tk included)."""
     out = {}
@@ -132,18 +167,17 @@ def decode_batch(batch: dict, device, on_error: str = "raise") -> dict:
         return batch
     device = torch.device(device)
     try:
-        decoded = _decode([img for v in views.values() for img in unpack(v)], device)
+        images = _decode_stacked([img for v in views.values() for img in unpack(v)],
+                                 [len(v["key"]) for v in views.values()], device)
     except RuntimeError:
         keep = _readable_rows(views, on_error)
         if not keep:
             raise
         return decode_batch(_select(batch, keep, len(next(iter(views.values()))["key"])), device, on_error)
-    out, start = dict(batch), 0
-    for name, view in views.items():
-        n = len(view["key"])
+    out = dict(batch)
+    for (name, view), image in zip(views.items(), images):
         pixels = {k: v for k, v in view.items() if k not in ("jpeg", "jpeg_offsets")}
-        pixels["image"] = _stack(decoded[start:start + n])
-        start += n
+        pixels["image"] = image
         if not name:
             return pixels
         out[name] = pixels
