@@ -1,11 +1,24 @@
-"""Loader throughput per worker against bare JPEG decoding of the same images."""
+"""``arl bench loader``: the loader's throughput.
+
+- ``run``: one process standing for one loader worker, against bare JPEG decoding of
+  the same images;
+- ``with_workers``: the training loader with 4, 8, 16 ... worker processes on a dataset
+  folder (does it feed a GPU?), decoding in the workers or on the device;
+- ``device_decode``: batched decoding on the device alone, and its pixels against the
+  workers' decoder.
+"""
 
 from __future__ import annotations
 
+import itertools
+import os
 import statistics
+import sys
 import tempfile
+import time
 from pathlib import Path
 
+import numpy as np
 import simplejpeg
 import torch
 
@@ -50,3 +63,92 @@ def run(data: str | None = None, repeats: int = 5, batch_size: int = 64, offset:
                    "samples_per_s": statistics.median(rates[name]),
                    "vs_bare_decode": statistics.median(ratios), **summary(fps), "workers": 1,
                    "batch_size": batch_size, "offset": offset if name == "pairs" else None}
+
+
+def _window_rates(batches, device: torch.device, decode: str, warmup: int, windows: int, per_window: int,
+                  on_error: str = "raise") -> list[float]:
+    """Images/s per window of ``per_window`` batches, after ``warmup`` batches (the
+    workers' start, their first shuffle buffers and the prefetched queue)."""
+    from arl.bench.steps import images_in, synchronize
+    from arl.data.jpeg import decode_batch
+
+    rates, count, t0 = [], 0, None
+    for i, batch in enumerate(batches):
+        if decode == "device":
+            batch = decode_batch(batch, device, on_error)
+        count += images_in(batch)
+        done = i + 1 - warmup
+        if done == 0 or (done > 0 and done % per_window == 0):
+            synchronize(device)
+            now = time.perf_counter()
+            if t0 is not None:
+                rates.append(count / (now - t0))
+                if len(rates) == windows:
+                    return rates
+            count, t0 = 0, now
+    return rates
+
+
+def _endless(loader):
+    while True:
+        yield from loader
+
+
+def with_workers(data: str, workers=(4, 8, 16), batch_size: int = 120, cameras=("central", "left", "right"),
+                 modes=("frames", "pairs"), decodes=("workers",), windows: int = 3, offset: int = 5):
+    """The training loader (persistent workers, pinned memory on a GPU) as arl-train
+    builds it, images/s with each number of workers; with ``decode=device`` the batches
+    are decoded on the device in the main process as arl-train does."""
+    from arl.data.datamodule import ShardDataModule
+
+    device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    for mode, decode, w in itertools.product(modes, decodes, workers):
+        dm = ShardDataModule(data, batch_size=batch_size, num_workers=w, pairs=mode == "pairs", offset=offset,
+                             cameras=tuple(cameras), decode=decode)
+        dm.setup()
+        loader = dm.train_dataloader()
+        per_window = max(10, 2 * w)
+        print(f"loader: {mode}, decode {decode}, {w} workers ...", file=sys.stderr, flush=True)
+        batches = _endless(loader)
+        rates = _window_rates(batches, device, decode, warmup=5 * w + 5, windows=windows, per_window=per_window)
+        batches.close()
+        loader.close()  # the next measurement gets the cores to itself
+        rate = statistics.median(rates)
+        print(f"loader: {mode}, decode {decode}, {w} workers: {rate:,.0f} images/s", file=sys.stderr, flush=True)
+        yield {"name": "loader_workers", "mode": mode, "decode": decode, "workers": w,
+               "images_per_s": rate, **summary(rates), "batch_size": batch_size,
+               "cameras": len(cameras), "epoch_batches": len(loader), "batches_per_window": per_window,
+               "pin_memory": dm.pin_memory, "device": str(device), "cpus": _cpus()}
+
+
+def device_decode(data: str, batch_size: int = 120, repeats: int = 5):
+    """decode_batch alone on packed batches of the dataset's JPEGs, and how its pixels
+    compare with the workers' decoder (simplejpeg) on the same images."""
+    from arl.bench.steps import synchronize
+    from arl.data.jpeg import decode_batch, pack
+
+    device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    urls, _ = shard_urls(Path(data), read_manifest(data))
+    jpegs = [bytes(p) for u in urls[:8] for n, p in tar.members(tar.read_shard_bytes(u)) if n.endswith(".jpg")]
+    batches = [{**pack(jpegs[i:i + batch_size]), "key": [""] * batch_size}
+               for i in range(0, len(jpegs) - batch_size + 1, batch_size)]
+    decode_batch(batches[0], device)  # the decoder's start
+    rates = []
+    for _ in range(repeats):
+        synchronize(device)
+        t0 = time.perf_counter()
+        for b in batches:
+            decode_batch(b, device)
+        synchronize(device)
+        rates.append(len(batches) * batch_size / (time.perf_counter() - t0))
+    got = decode_batch(batches[0], device)["image"].permute(0, 2, 3, 1).cpu().numpy().astype(np.int16)
+    ref = np.stack([simplejpeg.decode_jpeg(b) for b in jpegs[:batch_size]]).astype(np.int16)
+    diff = np.abs(got - ref)
+    yield {"name": "loader_device_decode", "device": str(device), "images_per_s": statistics.median(rates),
+           **summary(rates), "batch_size": batch_size, "images": len(batches) * batch_size,
+           "max_abs_diff": int(diff.max()), "mean_abs_diff": float(diff.mean()),
+           "identical_fraction": float((diff == 0).mean())}
+
+
+def _cpus() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()

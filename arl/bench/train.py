@@ -1,10 +1,27 @@
-"""Training speed: images/s per encoder, and what arl-train adds over a bare loop."""
+"""``arl bench train``: training images/s, and what arl-train adds over a bare loop.
+
+Two measurements, both against the bare step of the same objective (loss, backward and
+Adam step in a plain loop, on batches already on the device), timed in the same run:
+
+- without ``data``: arl-train's Lightning loop over ready in-memory batches (the
+  framework's own overhead);
+- with ``data`` (a dataset folder): the ``arl-train`` command itself, in a process of
+  its own, reading the shards with its loader, for every objective, precision, compile
+  mode and decode place asked for (the framework's and the loader's overhead together).
+
+Throughput is timed in windows of steps (``arl.bench.steps``); images are those the
+encoder sees (a pair counts two).
+"""
 
 from __future__ import annotations
 
+import contextlib
+import itertools
+import json
+import shlex
 import statistics
+import sys
 import tempfile
-import time
 from pathlib import Path
 
 import lightning as L
@@ -14,20 +31,27 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import open_dict
 
+from arl.bench.commands import run_logged
+from arl.bench.steps import StepWindows, Windows, images_in
 from arl.config import build_plugin, conf_dir
 from arl.data.format import IMAGE_SIZE
+from arl.nn.compile import compile_encoder, compile_mode
 
 
-def _batches(n: int, batch_size: int, device: str) -> list[dict]:
+def _frames(batch_size: int, g: torch.Generator, device: str) -> dict:
+    return {"image": torch.randint(0, 255, (batch_size, 3, *IMAGE_SIZE), dtype=torch.uint8, generator=g).to(device),
+            "speed": torch.rand(batch_size, generator=g).to(device) * 8,
+            "command": torch.randint(0, 4, (batch_size,), generator=g).to(device),
+            "action": torch.rand(batch_size, 3, generator=g).to(device),
+            "relative_angle": torch.zeros(batch_size).to(device), "key": [""] * batch_size}
+
+
+def _batches(n: int, batch_size: int, device: str, pairs: bool = False) -> list[dict]:
     g = torch.Generator().manual_seed(0)
-    out = []
-    for _ in range(n):
-        out.append({"image": torch.randint(0, 255, (batch_size, 3, *IMAGE_SIZE), dtype=torch.uint8, generator=g).to(device),
-                    "speed": torch.rand(batch_size, generator=g).to(device) * 8,
-                    "command": torch.randint(0, 4, (batch_size,), generator=g).to(device),
-                    "action": torch.rand(batch_size, 3, generator=g).to(device),
-                    "relative_angle": torch.zeros(batch_size).to(device), "key": [""] * batch_size})
-    return out
+    if pairs:
+        return [{"t": _frames(batch_size, g, device), "tk": _frames(batch_size, g, device), "key": [""] * batch_size}
+                for _ in range(n)]
+    return [_frames(batch_size, g, device) for _ in range(n)]
 
 
 def _compose(overrides: list[str], run_dir: str):
@@ -43,93 +67,149 @@ def _compose(overrides: list[str], run_dir: str):
     return cfg
 
 
-def bare_step_times(objective, batches, precision_ctx) -> list[float]:
-    """The same objective's loss, backward and Adam step, in a plain loop."""
+def precision_context(precision: str, device: torch.device):
+    """What Lightning's precision plugin does around a step: bf16 autocast, or nothing."""
+    if precision == "bf16-mixed":
+        return torch.autocast(device.type, dtype=torch.bfloat16)
+    return contextlib.nullcontext()
+
+
+def _objective(cfg, device: torch.device):
+    objective = build_plugin("objectives", cfg.objective, build_plugin("encoders", cfg.encoder)).to(device)
+    mode = compile_mode(cfg.compile)
+    if mode:
+        compile_encoder(objective.encoder, mode)
+    return objective
+
+
+def bare_rates(cfg, device: torch.device, windows: Windows, batch_size: int) -> list[float]:
+    """Images/s per window of the objective's step in a plain loop (cuDNN benchmark as the trainer sets it)."""
+    torch.backends.cudnn.benchmark = bool(cfg.trainer.get("benchmark"))
+    objective = _objective(cfg, device)
+    batches = _batches(4, batch_size, str(device), objective.needs_pairs)
     opt = objective.configure_optimizers()["optimizer"]
     objective.train()
-    times = []
     objective.log = lambda *a, **k: None  # no trainer to log to
-    t_prev = time.perf_counter()
-    for i, batch in enumerate(batches):
-        with precision_ctx():
+    for i, batch in zip(range(windows.total_steps), itertools.cycle(batches)):
+        with precision_context(cfg.trainer.precision, device):
             loss = objective.training_step(batch, i)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
-        if batch["image"].is_cuda:
-            torch.cuda.synchronize()
-        now = time.perf_counter()
-        times.append(now - t_prev)
-        t_prev = now
-    return times
+        windows.step(i + 1, device)
+    rates = windows.rates(images_in(batches[0]))
+    del objective, opt, batches
+    if device.type == "cuda":
+        torch.cuda.empty_cache()
+    return rates
 
 
 class _InMemory:
     """Ready batches as one loader (a bare list would mean several loaders to Lightning)."""
 
-    def __init__(self, batches):
-        self.batches = batches
+    def __init__(self, batches, steps: int):
+        self.batches, self.steps = batches, steps
 
     def __len__(self):
-        return len(self.batches)
+        return self.steps
 
     def __iter__(self):
-        return iter(self.batches)
+        return itertools.islice(itertools.cycle(self.batches), self.steps)
 
 
-class StepTimer(L.Callback):
-    def __init__(self):
-        self.times, self.t_prev = [], None
-
-    def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx):
-        if batch["image"].is_cuda:
-            torch.cuda.synchronize()
-        now = time.perf_counter()
-        if self.t_prev is not None:
-            self.times.append(now - self.t_prev)
-        self.t_prev = now
-
-
-def framework_step_times(cfg, objective, batches, run_dir: Path) -> list[float]:
+def framework_rates(cfg, device: torch.device, windows: Windows, batch_size: int, run_dir: Path) -> dict:
+    """arl-train's trainer and callbacks over in-memory batches, timed by StepWindows."""
     from arl.train import build_trainer
 
-    timer = StepTimer()
-    trainer = build_trainer(cfg, run_dir, max_steps=len(batches), enable_progress_bar=True)
+    objective = _objective(cfg, torch.device("cpu"))
+    batches = _batches(4, batch_size, str(device), objective.needs_pairs)
+    timer = StepWindows(str(run_dir / "step_windows.json"), windows.warmup, windows.windows, windows.steps_per_window)
+    trainer = build_trainer(cfg, run_dir, max_steps=windows.total_steps + 1, enable_progress_bar=True)
     trainer.callbacks.append(timer)
-    trainer.fit(objective, train_dataloaders=_InMemory(batches))
-    return timer.times
+    trainer.fit(objective, train_dataloaders=_InMemory(batches, windows.total_steps + 1))
+    return json.loads(timer.path.read_text())
 
 
-def run(encoders=("tiny", "resnet34"), steps: int = 30, batch_size: int = 64, repeats: int = 3):
-    """Yields one dict per figure; on CPU resnet34 gets a short run (it is ~3.5 images/s)."""
-    device = "cuda" if torch.cuda.is_available() else "cpu"
+def _accelerator(device: str) -> str:
+    return "gpu" if device == "cuda" else "cpu"
+
+
+def in_memory(encoders=("tiny", "resnet34"), steps: int = 30, batch_size: int = 64, repeats: int = 3,
+              device: str | None = None):
+    """Lightning over in-memory batches against the bare loop; resnet34 on a CPU gets a
+    short run (it trains ~30 images/s on 2 cores)."""
+    device = device or ("cuda" if torch.cuda.is_available() else "cpu")
     for enc in encoders:
         cpu_resnet = enc == "resnet34" and device == "cpu"
-        bs, n = (8, 3) if cpu_resnet else (batch_size, steps)
+        bs = 8 if cpu_resnet else batch_size
+        win = dict(warmup=1, windows=repeats, steps_per_window=1) if cpu_resnet else \
+            dict(warmup=2, windows=repeats, steps_per_window=max(1, steps // repeats))
         with tempfile.TemporaryDirectory() as tmp:
             overrides = [f"encoder={enc}", "objective=bc", f"data.batch_size={bs}",
-                         f"trainer.accelerator={'gpu' if device == 'cuda' else 'cpu'}",
+                         f"trainer.accelerator={_accelerator(device)}",
                          f"trainer.precision={'bf16-mixed' if device == 'cuda' else '32-true'}",
                          "trainer.log_every_n_steps=50", "callbacks.checkpoint.every_n_train_steps=100000"]
             cfg = _compose(overrides, tmp)
             L.seed_everything(0, verbose=False)
-            batches = _batches(n + 2, bs, device)
-
-            def precision():
-                if device == "cuda":
-                    return torch.autocast("cuda", dtype=torch.bfloat16)
-                return torch.autocast("cpu", enabled=False)
-
-            bare, lightning = [], []
-            for _ in range(1 if cpu_resnet else repeats):
-                objective = build_plugin("objectives", cfg.objective, build_plugin("encoders", cfg.encoder)).to(device)
-                objective.encoder.to(memory_format=torch.channels_last)
-                bare += bare_step_times(objective, batches, precision)[2:]
-                objective = build_plugin("objectives", cfg.objective, build_plugin("encoders", cfg.encoder))
-                lightning += framework_step_times(cfg, objective, batches, Path(tmp))[1:]
-            b, f = statistics.median(bare), statistics.median(lightning)
+            bare = statistics.median(bare_rates(cfg, torch.device(device), Windows(**win), bs))
+            framework = statistics.median(framework_rates(cfg, torch.device(device), Windows(**win), bs,
+                                                          Path(tmp))["images_per_s"])
             yield {"name": f"train_{enc}_bc", "device": device, "batch_size": bs,
-                   "images_per_s": bs / f, "bare_images_per_s": bs / b,
-                   "step_ms": f * 1e3, "bare_step_ms": b * 1e3, "framework_overhead": f / b - 1,
-                   "steps_timed": len(lightning), "precision": cfg.trainer.precision,
-                   "threads": torch.get_num_threads()}
+                   "images_per_s": framework, "bare_images_per_s": bare,
+                   "step_ms": bs / framework * 1e3, "bare_step_ms": bs / bare * 1e3,
+                   "framework_overhead": bare / framework - 1, "steps_timed": win["windows"] * win["steps_per_window"],
+                   "precision": cfg.trainer.precision, "threads": torch.get_num_threads()}
+
+
+def _case_overrides(encoder, objective, precision, compile_, trainer, batch_size) -> list[str]:
+    return [f"encoder={encoder}", f"objective={objective}", f"trainer={trainer}", f"trainer.precision={precision}",
+            f"compile={compile_}", f"data.batch_size={batch_size}"]
+
+
+def arl_train_run(data: str, overrides: list[str], windows: Windows, run_dir: Path) -> dict:
+    """One ``arl-train`` run in its own process, with StepWindows added to its callbacks."""
+    timer = run_dir / "step_windows.json"
+    args = ["arl-train", *overrides, f"data.train={data}", f"out_dir={run_dir}",
+            f"trainer.max_steps={windows.total_steps + 1}", "callbacks.checkpoint.every_n_train_steps=1000000",
+            "+callbacks.step_timer._target_=arl.bench.steps.StepWindows", f"+callbacks.step_timer.path={timer}",
+            f"+callbacks.step_timer.warmup={windows.warmup}", f"+callbacks.step_timer.windows={windows.windows}",
+            f"+callbacks.step_timer.steps_per_window={windows.steps_per_window}"]
+    seconds = run_logged(args, run_dir / "arl-train.log")
+    return {**json.loads(timer.read_text()), "seconds": seconds, "command": shlex.join(args)}
+
+
+def through_arl_train(data: str, encoder: str = "resnet34", objectives=("bc",), precisions=None, compiles=("false",),
+                      decodes=("workers",), batch_size: int = 120, workers: str = "auto",
+                      cameras=("central", "left", "right"), device: str | None = None, warmup: int = 20,
+                      windows: int = 3, steps_per_window: int = 50, out: str | None = None):
+    """Per case: arl-train with the shard loader, then the bare step of the same model."""
+    device = device or ("cuda" if torch.cuda.is_available() else "cpu")
+    trainer = "gpu" if device == "cuda" else "cpu"
+    precisions = precisions or (["bf16-mixed"] if device == "cuda" else ["32-true"])
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(out or tmp)
+        for objective, precision, compile_, decode in itertools.product(objectives, precisions, compiles, decodes):
+            name = f"{objective}_{precision}_compile-{compile_}_{decode}"
+            overrides = _case_overrides(encoder, objective, precision, compile_, trainer, batch_size)
+            data_overrides = [f"data.num_workers={workers}", f"data.cameras=[{','.join(cameras)}]",
+                              f"data.decode={decode}"]
+            print(f"train: {name}: arl-train ...", file=sys.stderr, flush=True)
+            win = dict(warmup=warmup, windows=windows, steps_per_window=steps_per_window)
+            run = arl_train_run(data, overrides + data_overrides, Windows(**win), root / name)
+            print(f"train: {name}: bare step ...", file=sys.stderr, flush=True)
+            cfg = _compose(overrides, str(root / f"{name}_bare"))
+            L.seed_everything(0, verbose=False)
+            bare = bare_rates(cfg, torch.device(device), Windows(**win), batch_size)
+            arl, bare_median = statistics.median(run["images_per_s"]), statistics.median(bare)
+            row = {"name": "train_arl", "encoder": encoder, "objective": objective, "precision": precision,
+                   "compile": compile_, "decode": decode, "device": device, "batch_size": batch_size,
+                   "images_per_step": run["images_per_step"], "workers": workers, "cameras": len(cameras),
+                   "images_per_s": arl, "min": min(run["images_per_s"]), "max": max(run["images_per_s"]),
+                   "bare_images_per_s": bare_median, "vs_bare": arl / bare_median,
+                   "framework_overhead": bare_median / arl - 1, "wait_ms": run["wait_ms"],
+                   "checkpoint_s": run["checkpoint_s"], "arl_train_seconds": run["seconds"],
+                   "windows": windows, "steps_per_window": steps_per_window, "warmup": warmup,
+                   "command": run["command"]}
+            print(f"train: {name}: {arl:,.0f} images/s, bare {bare_median:,.0f} "
+                  f"(overhead {row['framework_overhead']:+.1%})", file=sys.stderr, flush=True)
+            yield row

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import warnings
 
+from arl.bench.cli import add_parser as add_bench_parser
 from arl.cli.errors import friendly_errors
 
 
@@ -22,29 +22,6 @@ def _plugins(args) -> None:
         width = max((len(r["name"]) for r in rows), default=0)
         for r in rows:
             print(f"  {r['name']:<{width}}  [{r['distribution']}]  {r['description']}")
-
-
-def _bench(args) -> None:
-    if args.what == "loader":
-        from arl.bench.loader import run
-        rows = run(args.data, repeats=args.repeats)
-    elif args.what == "train":
-        from arl.bench.train import run
-        rows = run(encoders=tuple(args.encoders), steps=args.steps, repeats=args.repeats)
-    elif args.what == "drive":
-        from arl.bench.drive import run
-        rows = run(repeats=args.repeats, full=not args.quick)
-    elif args.what == "probe":
-        from arl.bench.probe import run
-        rows = run(repeats=args.repeats)
-    elif args.what == "sim":
-        from arl.bench.sim import run
-        rows = run(repeats=args.repeats)
-    else:
-        from arl.bench.collect import run
-        rows = run(repeats=args.repeats)
-    for row in rows:
-        print(json.dumps(row), flush=True)
 
 
 def _data_synth(args) -> None:
@@ -122,14 +99,7 @@ def parser() -> argparse.ArgumentParser:
     pl.add_argument("group", nargs="?", help="one group, e.g. objectives or arl.encoders")
     pl.set_defaults(func=_plugins)
 
-    bench = sub.add_parser("bench", help="benchmarks; print one JSON object per line")
-    bench.add_argument("what", choices=["loader", "train", "sim", "collect", "probe", "drive"])
-    bench.add_argument("--quick", action="store_true", help="drive: skip the full 300-episode benchmark")
-    bench.add_argument("--data", help="loader: a dataset folder (default: synthetic shards)")
-    bench.add_argument("--encoders", nargs="+", default=["tiny", "resnet34"])
-    bench.add_argument("--steps", type=int, default=30)
-    bench.add_argument("--repeats", type=int, default=5)
-    bench.set_defaults(func=_bench)
+    add_bench_parser(sub)
 
     att = sub.add_parser("attention", help="attention maps of encoders on dataset frames (the paper's Fig. 4)")
     att.add_argument("--encoders", nargs="+", required=True, help="RUN/encoder.pt files of arl-train")
