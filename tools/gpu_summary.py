@@ -50,11 +50,17 @@ def _best(rows, **match):
     return max(hits, key=lambda r: r["images_per_s"], default=None)
 
 
+def _section(lines, title: str, rows: list, missing: str) -> bool:
+    lines += [f"## {title}", ""]
+    if not rows:
+        lines += [missing, ""]
+    return bool(rows)
+
+
 def _training(rows, lines):
     train = _by(rows, "train_arl")
-    lines += ["## Training through arl-train (real shard loader) against the bare step", ""]
-    if not train:
-        lines += ["No training measurement finished (see Parts).", ""]
+    if not _section(lines, "Training through arl-train (real shard loader) against the bare step", train,
+                    "No training measurement finished (see Parts)."):
         return
     first = train[0]
     lines += [f"{first['encoder']} at 88x200, batch {first['batch_size']}, {first['cameras']} cameras, "
@@ -74,9 +80,7 @@ def _training(rows, lines):
 
 def _loader(rows, lines):
     loader = _by(rows, "loader_workers")
-    lines += ["## The loader", ""]
-    if not loader:
-        lines += ["No loader measurement finished (see Parts).", ""]
+    if not _section(lines, "The loader", loader, "No loader measurement finished (see Parts)."):
         return
     train = _by(rows, "train_arl")
     need = {"frames": _best(train, objective="bc", precision="bf16-mixed"),
@@ -102,9 +106,7 @@ def _loader(rows, lines):
 
 def _pipeline(rows, lines):
     stages = _by(rows, "pipeline")
-    lines += ["## Paper-scale smoke pipeline", ""]
-    if not stages:
-        lines += ["The pipeline did not run (see Parts).", ""]
+    if not _section(lines, "Paper-scale smoke pipeline", stages, "The pipeline did not run (see Parts)."):
         return
     lines += [f"`arl bench pipeline --scale {stages[0]['scale']}`: the scale's encoder, trainer, batch, cameras and "
               "loader workers on small `paper_*`-configured sets (a smoke run: its numbers say the path works, "
