@@ -20,7 +20,7 @@ def _collect(out: Path, workers: int, episodes: int, frames: int) -> float:
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
-    from arl.collect import run as collect
+    from arl.collect.run import run as collect
 
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):

@@ -2,7 +2,7 @@
 
 from arl.cli.app import stage_main
 
-main = stage_main("collect", "arl.collect:run")
+main = stage_main("collect", "arl.collect.run:run")
 
 if __name__ == "__main__":
     main()

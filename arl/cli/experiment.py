@@ -2,7 +2,7 @@
 
 from arl.cli.app import stage_main
 
-main = stage_main("reproduce", "arl.experiment:run")
+main = stage_main("reproduce", "arl.experiment.run:run")
 
 if __name__ == "__main__":
     main()

@@ -5,24 +5,16 @@ A new plugin is tested here by being registered; nothing in this file names one.
 
 import pytest
 import torch
-from omegaconf import OmegaConf
 
-from arl.config import ConfigError, build_plugin, conf_dir
+from arl.config import ConfigError, build_plugin
 from arl.data.datamodule import ShardDataModule
 from arl.registry import registry
+
+from model_helpers import config_of, train_steps
 
 ENCODERS = registry("encoders").names()
 OBJECTIVES = registry("objectives").names()
 BIG = {"resnet34"}  # ~3.5 images/s on 2 CPU cores: a-few-steps tests only
-
-
-def config_of(group: str, name: str) -> dict:
-    """The plugin's config file from conf/<group>/, or just its name if it ships none."""
-    path = f"{conf_dir()}/{group}/{name}.yaml"
-    try:
-        return OmegaConf.to_container(OmegaConf.load(path))
-    except FileNotFoundError:
-        return {"name": name}
 
 
 def make_encoder(name):
@@ -45,26 +37,6 @@ def test_encoder_interface(name):
     assert not torch.allclose(enc(img[:1], torch.tensor([0.0]), torch.tensor([2]))[0], z[0])
 
 
-def _steps(objective, data, steps=2, batch_size=4):
-    dm = ShardDataModule(str(data), batch_size=batch_size, num_workers=0, pairs=objective.needs_pairs,
-                         shuffle_buffer=8)
-    dm.setup()
-    opt = objective.configure_optimizers()["optimizer"]
-    objective.log = lambda *a, **k: None
-    objective.train()
-    before = {k: v.clone() for k, v in objective.encoder.state_dict().items()}
-    losses = []
-    for i, batch in zip(range(steps), dm.train_dataloader()):
-        loss = objective.training_step(batch, i)
-        assert loss.dim() == 0 and torch.isfinite(loss)
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-        losses.append(float(loss.detach()))
-    changed = [k for k, v in objective.encoder.state_dict().items() if not torch.equal(v, before[k])]
-    return losses, changed
-
-
 @pytest.mark.parametrize("encoder", [pytest.param(e, marks=pytest.mark.slow) if e in BIG else e for e in ENCODERS])
 @pytest.mark.parametrize("objective", OBJECTIVES)
 def test_objective_trains_encoder(objective, encoder, frames_data, tmp_path, monkeypatch):
@@ -82,7 +54,7 @@ def test_objective_trains_encoder(objective, encoder, frames_data, tmp_path, mon
     if not cls.trains:
         assert len(list(obj.encoder.state_dict())) > 0
         return
-    losses, changed = _steps(obj, frames_data, steps=2 if encoder in BIG else 3,
+    losses, changed = train_steps(obj, frames_data, steps=2 if encoder in BIG else 3,
                              batch_size=2 if encoder in BIG else 8)
     assert len(losses) >= 2
     trunk = [k for k in changed if not k.startswith(("speed_mlp", "command_mlp", "join"))]
@@ -92,7 +64,7 @@ def test_objective_trains_encoder(objective, encoder, frames_data, tmp_path, mon
 def test_bc_lowers_its_loss(frames_data):
     torch.manual_seed(0)
     obj = build_plugin("objectives", {**config_of("objective", "bc"), "lr": 1e-3}, make_encoder("tiny"))
-    losses, _ = _steps(obj, frames_data, steps=20, batch_size=16)
+    losses, _ = train_steps(obj, frames_data, steps=20, batch_size=16)
     assert sum(losses[-5:]) / 5 < sum(losses[:5]) / 5
 
 

@@ -141,7 +141,7 @@ def test_ddp_on_two_cpu_processes(frames_data, tmp_path):
 def test_third_party_plugin_package(frames_data, tmp_path):
     """The plugin in tests/plugin_pkg trains through arl-train with no change to arl/."""
     target, source = tmp_path / "site", tmp_path / "plugin_pkg"
-    shutil.copytree(Path(__file__).parent / "plugin_pkg", source)  # builds leave files beside the source
+    shutil.copytree(Path(__file__).parents[1] / "plugin_pkg", source)  # builds leave files beside the source
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
                     "--target", str(target), str(source)], check=True)
     env = {"PYTHONPATH": os.pathsep.join([str(target), os.environ.get("PYTHONPATH", "")])}

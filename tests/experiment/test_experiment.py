@@ -8,7 +8,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from arl.config import ConfigError, conf_dir
-from arl.experiment import Runner, Summary
+from arl.experiment.run import Runner, Summary
 
 from cli_helpers import run_cli
 

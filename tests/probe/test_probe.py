@@ -21,7 +21,7 @@ from arl.probe.model import AffordanceModel, affordances_by_name
 from arl.registry import registry
 from arl.report.probes import probe_table
 from arl.report.table import Column, Row, marks, to_latex, to_markdown
-from arl.train import save_encoder
+from arl.train.run import save_encoder
 
 from cli_helpers import run_cli
 
@@ -123,12 +123,12 @@ def test_probe_table_from_fixture_runs(tmp_path):
 
 def _encoder_run(tmp_path, objective, frames_data, steps=2):
     """An encoder exported as arl-train does, after a few steps of ``objective``."""
-    from test_models import _steps, config_of
+    from model_helpers import config_of, train_steps
 
     enc = build_plugin("encoders", config_of("encoder", "tiny"))
     obj = build_plugin("objectives", config_of("objective", objective), enc)
     if obj.trains:
-        _steps(obj, frames_data, steps=steps, batch_size=8)
+        train_steps(obj, frames_data, steps=steps, batch_size=8)
     run = tmp_path / f"enc_{objective}"
     run.mkdir()
     save_encoder(obj.encoder, {"name": "tiny", **config_of("encoder", "tiny")}, run)

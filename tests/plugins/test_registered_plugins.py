@@ -52,7 +52,7 @@ def test_town_is_driven_by_the_expert(name):
 @pytest.fixture(scope="module")
 def bc_run(tmp_path_factory):
     """A behaviour-cloning run folder as arl-train writes it (for agents that drive a model)."""
-    from test_models import config_of
+    from model_helpers import config_of
 
     run = tmp_path_factory.mktemp("bc_run")
     cfg = {"encoder": config_of("encoder", "tiny"), "objective": config_of("objective", "bc")}

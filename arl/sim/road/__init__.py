@@ -1,0 +1,1 @@
+from arl.sim.road.builder import *  # noqa: F401,F403
