@@ -7,7 +7,7 @@ defaults:
   - _self_
   - dataset: null
 
-task: collect
+stage: collect
 town: town01
 traffic: regular          # empty | regular | dense
 weather: train            # train | new | all | a weather name | a list of names

@@ -5,7 +5,7 @@ defaults:
   - hydra: default
   - _self_
 
-task: drive
+stage: drive
 town: town01          # town01 (training) | town02 (new) | a town plugin
 traffic: dense        # empty | regular | dense
 weather: train        # train | new | one weather name
@@ -24,4 +24,4 @@ workers: 2            # episodes run in this many processes
 video: false          # GIFs of every episode in RUN/videos
 progress: true
 label: null           # the row name in arl-report's driving tables (default: agent and model)
-out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}
+out_dir: runs/${stage}/${now:%Y-%m-%d_%H-%M-%S}

@@ -7,10 +7,10 @@ defaults:
   - callbacks: default
   - hydra: default
   - _self_
-  - experiment: null
+  - experiment: null  # an override file of conf/experiment/, e.g. experiment=paper_finetune
   - debug: null
 
-task: probe
+stage: probe
 encoder_ckpt: ???       # RUN/encoder.pt of arl-train (encoder.yaml beside it)
 mode: linear
 affordances: [pedestrian_hazard, vehicle_hazard, red_light, relative_angle]
@@ -30,4 +30,4 @@ feature_cache: ${oc.env:ARL_CACHE_DIR,${oc.env:HOME,/tmp}/.cache/arl}/features  
 label: null             # the report's row name; default: the encoder's pre-training objective
 progress: true
 seed: 0
-out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}
+out_dir: runs/${stage}/${now:%Y-%m-%d_%H-%M-%S}

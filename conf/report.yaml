@@ -4,9 +4,9 @@ defaults:
   - hydra: default
   - _self_
 
-task: report
+stage: report
 runs: ???
 kind: auto        # auto | probe | drive
 title: ""
 name: table       # writes <name>.md, <name>.tex, <name>.csv
-out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}
+out_dir: runs/${stage}/${now:%Y-%m-%d_%H-%M-%S}

@@ -1,24 +1,25 @@
 # arl-experiment: one of the paper's experiments end to end (collect, pre-train, probe or
-# drive, report), resumable. E.g. arl-experiment experiment=table1_linear_probe scale=mini
+# drive, report), resumable, from a recipe (conf/recipe/). E.g.
+# arl-experiment recipe=table1_linear_probe scale=mini
 defaults:
   - hydra: default
   - scale: mini
   - _self_
-  - experiment: table1_linear_probe
+  - recipe: table1_linear_probe
 
-task: experiment
+stage: experiment
 name: ???
 title: ""
 datasets: {}          # key -> dataset preset (conf/dataset/<scale.prefix><preset>.yaml)
-pretrain: []          # rows: {label, objective, data: a datasets key}
+pretrain: []          # rows: {label, objective, dataset: a datasets key}
 labelled: null        # {from: a datasets key, labels: a key of scale.labels}
 test: null            # a datasets key
 probe: null           # {mode: linear|finetune, seeds: [...]}
-drive: null           # {agents: [...], towns, weathers, tasks}
+drive: null           # {traffic: [...], conditions: [{town, weather}], end_to_end: [...]}
 report:
   dir: ${out_dir}/report
 out_dir: runs/experiments/${name}_${scale.name}
-data_dir: data        # datasets are shared between experiments
+dataset_dir: data     # the folder of the dataset folders, shared between experiments
 pretrain_dir: runs/pretrain  # and so are encoders: same data and training arguments, same folder
 launcher: basic       # or joblib, submitit_slurm, ... (hydra/launcher of the sweeps)
 workers: 2            # collection and driving worker processes

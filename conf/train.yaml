@@ -9,12 +9,12 @@ defaults:
   - callbacks: default
   - hydra: default
   - _self_
-  - experiment: null
+  - experiment: null  # an override file of conf/experiment/, e.g. experiment=paper_bc
   - debug: null
 
-task: train
+stage: train
 seed: 0
 # the run folder; a folder that already holds checkpoints/last.ckpt is resumed
-out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}
+out_dir: runs/${stage}/${now:%Y-%m-%d_%H-%M-%S}
 # auto: resume when out_dir has checkpoints/last.ckpt; never: refuse such a folder
 resume: auto

@@ -79,6 +79,7 @@ def test_in_process_registration():
         reg.register("mine", object)
 
 
+@pytest.mark.cli
 def test_arl_plugins_command_lists_every_group():
     out = run_cli("arl", "plugins").stdout
     for group in GROUPS:

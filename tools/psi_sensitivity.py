@@ -126,7 +126,7 @@ def write_model_errors(args) -> None:
 
 def main() -> None:
     from arl import registry
-    from arl.drive.benchmark import Task, run_tasks
+    from arl.drive.benchmark import Condition, run_conditions
     from arl.drive.results import summarise
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -141,12 +141,12 @@ def main() -> None:
         return write_model_errors(args)
     agent = controller_config()
     registry.registry("agents").register("perturbed_psi", PerturbedPsiAgent)  # in-process: one worker
-    tasks = [Task(agent={**agent, "name": "perturbed_psi", "angle": angle, "bias_deg": b, "noise_deg": n},
-                  town=args.town, traffic=args.traffic, weather="clear_noon", routes=list(range(args.routes)),
-                  max_route_m=args.max_route_m) for angle, b, n in GRID]
+    conditions = [Condition(agent={**agent, "name": "perturbed_psi", "angle": angle, "bias_deg": b, "noise_deg": n},
+                            town=args.town, traffic=args.traffic, weather="clear_noon",
+                            routes=list(range(args.routes)), max_route_m=args.max_route_m) for angle, b, n in GRID]
     t0 = time.perf_counter()
     rows = []
-    for (angle, bias, noise), eps in zip(GRID, run_tasks(tasks, workers=1, progress=True)):
+    for (angle, bias, noise), eps in zip(GRID, run_conditions(conditions, workers=1, progress=True)):
         res = summarise(eps, {})
         rows.append({"angle": angle, "bias_deg": bias, "noise_deg": noise, "success_rate": res["success_rate"],
                      "route_completion": res["route_completion"],

@@ -36,7 +36,7 @@ def candidate(lateral: str, target: float, turn: float | None) -> dict:
 
 
 def main() -> None:
-    from arl.drive.benchmark import Task, run_tasks
+    from arl.drive.benchmark import Condition, run_conditions
     from arl.drive.results import summarise
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -45,10 +45,10 @@ def main() -> None:
     ap.add_argument("--out", default="docs/results/controller_tuning")
     args = ap.parse_args()
     routes = list(range(args.routes))
-    tasks = [Task(agent=candidate(*g), town="town01", traffic="dense", weather="clear_noon", routes=routes)
-             for g in GRID]
+    conditions = [Condition(agent=candidate(*g), town="town01", traffic="dense", weather="clear_noon", routes=routes)
+                  for g in GRID]
     t0 = time.perf_counter()
-    episodes = run_tasks(tasks, args.workers, progress=True)
+    episodes = run_conditions(conditions, args.workers, progress=True)
     rows = []
     for g, eps in zip(GRID, episodes):
         res = summarise(eps, {})

@@ -2,7 +2,7 @@
 
 Two figures: frames/s of a model-driven car (camera rendering plus one forward pass per
 frame, one core, untrained BC networks of each encoder), and the wall time of the whole
-ground-truth benchmark (2 towns x 3 tasks x 25 routes x 2 weather sets = 300 episodes),
+ground-truth benchmark (2 towns x 3 traffic levels x 25 routes x 2 weather sets = 300 episodes),
 which renders nothing and runs in ``workers`` processes.
 """
 
@@ -37,15 +37,15 @@ def full_benchmark_s(workers: int = 2, routes: int = 25) -> dict:
     from omegaconf import OmegaConf
 
     from arl.config import conf_dir
-    from arl.drive.benchmark import TRAFFIC, Task, run_tasks
+    from arl.drive.benchmark import TRAFFIC, Condition, run_conditions
 
     agent = OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml")
     agent.affordances, agent.model_ckpt = "ground_truth", None
     agent = OmegaConf.to_container(agent, resolve=True)
-    tasks = [Task(agent=agent, town=town, traffic=traffic, weather=weather, routes=list(range(routes)))
-             for town in ("town01", "town02") for traffic in TRAFFIC for weather in ("train", "new")]
+    conditions = [Condition(agent=agent, town=town, traffic=traffic, weather=weather, routes=list(range(routes)))
+                  for town in ("town01", "town02") for traffic in TRAFFIC for weather in ("train", "new")]
     t0 = time.perf_counter()
-    episodes = run_tasks(tasks, workers)
+    episodes = run_conditions(conditions, workers)
     flat = [e for eps in episodes for e in eps]
     # cpu_s / workers: the wall time the same run takes on that many idle cores
     return {"seconds": time.perf_counter() - t0, "episodes": len(flat), "steps": sum(e.steps for e in flat),

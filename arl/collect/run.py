@@ -25,17 +25,16 @@ from arl.config import ConfigError, check_keys
 from arl.data import tar
 from arl.data.format import CAMERAS, DatasetError
 from arl.data.writer import LabelStats, atomic_write_bytes, sha256_of, write_manifest, write_shard
-from arl.sim.scene import NEW_WEATHERS, TRAIN_WEATHERS, WEATHERS
+from arl.sim.scene import TRAIN_WEATHERS, WEATHER_SETS, WEATHERS
 
 log = logging.getLogger("arl.collect")
 
-WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS, "all": WEATHERS}
 POLICIES = ("expert", "random")
-TOP_LEVEL = {"task", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
+TOP_LEVEL = {"stage", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
              "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
              "out_dir", "dataset", "progress", "jaywalk_rate"}
 # keys that do not change what is written: a resumed run may change them
-NOT_DATA = {"workers", "out_dir", "progress", "task", "dataset"}
+NOT_DATA = {"workers", "out_dir", "progress", "stage", "dataset"}
 
 
 @dataclass
@@ -80,7 +79,8 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
         weathers = tuple(weather)
     for w in weathers:
         if w not in WEATHERS:
-            raise ConfigError(f"weather: unknown weather '{w}'; weathers: {', '.join(WEATHERS)} (or train, new, all)")
+            raise ConfigError(f"weather: unknown weather '{w}'; weathers: {', '.join(WEATHERS)} "
+                              f"(or {', '.join(WEATHER_SETS)})")
     if cfg.policy not in POLICIES:
         raise ConfigError(f"policy: '{cfg.policy}' is not one of {', '.join(POLICIES)}")
     for cam in cfg.cameras:

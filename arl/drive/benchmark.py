@@ -20,14 +20,11 @@ import numpy as np
 from arl.config import ConfigError
 from arl.drive.episode import Episode, make_env, run_episode
 from arl.drive.routes import route_spec
-from arl.sim.envs import WEATHER_SETS
-from arl.sim.scene import WEATHERS
-
-TRAFFIC = ("empty", "regular", "dense")
+from arl.sim.scene import TRAFFIC, WEATHER_SETS, WEATHERS
 
 
 @dataclass
-class Task:
+class Condition:
     """What to drive: one town, traffic and weather set; the agent as a config dict."""
 
     agent: dict
@@ -46,7 +43,8 @@ class Task:
             return WEATHER_SETS[self.weather]
         if self.weather in WEATHERS:
             return (self.weather,)
-        raise ConfigError(f"weather: '{self.weather}' is not train, new or one of {', '.join(WEATHERS)}")
+        raise ConfigError(f"weather: '{self.weather}' is not {', '.join(WEATHER_SETS)} or one of "
+                          f"{', '.join(WEATHERS)}")
 
     def episodes(self) -> list[tuple[int, int, str, int]]:
         """(route, repetition, weather, seed) of every episode."""
@@ -68,64 +66,78 @@ def check_town(town: str) -> None:
         raise ConfigError(f"town: '{town}' does not exist; towns: {', '.join(registry('towns').names())}") from None
 
 
-# ---- one worker process: envs and agents are built once and kept
+# ---- what one process keeps between episodes
 
-_ENVS: dict = {}
-_AGENTS: dict = {}
+class WorkerState:
+    """The envs and agents of one process, each built once and kept for the run: a pool
+    process gets its own from the pool's initializer, a one-process run makes one, and
+    both are gone when the run ends."""
+
+    def __init__(self):
+        self.envs: dict = {}
+        self.agents: dict = {}
+
+    def agent(self, condition: Condition):
+        from arl.drive.agent import build_agent
+
+        key = repr(condition.agent)
+        if key not in self.agents:
+            self.agents[key] = build_agent(condition.agent)
+        return self.agents[key]
+
+    def env_and_agent(self, condition: Condition):
+        agent = self.agent(condition)
+        sensors = list(agent.sensors)
+        if condition.video_dir is not None:
+            sensors += [s for s in ("central", "bev") if s not in sensors]
+        key = (condition.town, condition.traffic, tuple(sensors), condition.max_steps)
+        if key not in self.envs:
+            self.envs[key] = make_env(condition.town, condition.traffic, sensors, condition.max_steps)
+        return self.envs[key], agent
+
+    def drive(self, condition: Condition, episode: tuple) -> Episode:
+        route, repetition, weather, seed = episode
+        env, agent = self.env_and_agent(condition)
+        c = condition
+        recorder = None
+        if c.video_dir is not None:
+            from arl.drive.video import Recorder
+
+            recorder = Recorder(agent)
+        ep = run_episode(env, agent, c.town, c.traffic, route, route_spec(c.town, route, c.max_route_m),
+                         weather, seed, repetition, recorder)
+        if recorder is not None:
+            recorder.save(f"{c.video_dir}/{c.town}_{c.traffic}_{weather}_r{route:02d}_k{repetition}_{ep.outcome}")
+        return ep
 
 
-def _agent(task: Task):
-    from arl.drive.agent import build_agent
-
-    key = repr(task.agent)
-    if key not in _AGENTS:
-        _AGENTS[key] = build_agent(task.agent)
-    return _AGENTS[key]
+_POOL_STATE: WorkerState | None = None  # set in each pool process by _init_pool_process
 
 
-def _worker_state(task: Task):
-    agent = _agent(task)
-    sensors = list(agent.sensors)
-    if task.video_dir is not None:
-        sensors += [s for s in ("central", "bev") if s not in sensors]
-    ekey = (task.town, task.traffic, tuple(sensors), task.max_steps)
-    if ekey not in _ENVS:
-        _ENVS[ekey] = make_env(task.town, task.traffic, sensors, task.max_steps)
-    return _ENVS[ekey], agent
-
-
-def drive_one(job: tuple[Task, tuple]) -> Episode:
-    task, (route, repetition, weather, seed) = job
-    env, agent = _worker_state(task)
-    recorder = None
-    if task.video_dir is not None:
-        from arl.drive.video import Recorder
-
-        recorder = Recorder(agent)
-    ep = run_episode(env, agent, task.town, task.traffic, route, route_spec(task.town, route, task.max_route_m),
-                     weather, seed, repetition, recorder)
-    if recorder is not None:
-        recorder.save(f"{task.video_dir}/{task.town}_{task.traffic}_{weather}_r{route:02d}_k{repetition}_{ep.outcome}")
-    return ep
-
-
-def _one_thread() -> None:
+def _init_pool_process() -> None:
     import os
 
+    global _POOL_STATE
     os.environ["OMP_NUM_THREADS"] = "1"  # one core per worker (torch reads it on import)
+    _POOL_STATE = WorkerState()
 
 
-def check_task(task: Task) -> None:
-    check_town(task.town)
-    if task.traffic not in TRAFFIC:
-        raise ConfigError(f"traffic: '{task.traffic}' is not one of {', '.join(TRAFFIC)}")
-    if task.repetitions < 1:
-        raise ConfigError(f"repetitions: must be at least 1, not {task.repetitions}")
-    task.weathers()
+def _drive_in_pool(job: tuple[int, tuple[Condition, tuple]]) -> tuple[int, Episode]:
+    k, (condition, episode) = job
+    return k, _POOL_STATE.drive(condition, episode)
 
 
-def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> list[list[Episode]]:
-    """The episodes of each task (sorted by repetition, route), all run in one pool.
+def check_condition(condition: Condition) -> None:
+    check_town(condition.town)
+    if condition.traffic not in TRAFFIC:
+        raise ConfigError(f"traffic: '{condition.traffic}' is not one of {', '.join(TRAFFIC)}")
+    if condition.repetitions < 1:
+        raise ConfigError(f"repetitions: must be at least 1, not {condition.repetitions}")
+    condition.weathers()
+
+
+def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool = False) -> list[list[Episode]]:
+    """The episodes of each condition (sorted by repetition, route), all run in one pool.
 
     Dense traffic goes first: its episodes are the slowest, and starting them early keeps
     every worker busy until the end."""
@@ -133,14 +145,15 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
 
     if workers < 1:
         raise ConfigError(f"workers: must be at least 1, not {workers}")
-    for task in tasks:
-        check_task(task)
-        _agent(task)  # a bad agent config or checkpoint fails here, once
+    state = WorkerState()
+    for condition in conditions:
+        check_condition(condition)
+        state.agent(condition)  # a bad agent config or checkpoint fails here, once
     cost = {"dense": 0, "regular": 1, "empty": 2}
     jobs, copies, seen = [], [], set()  # a weather-blind episode is driven once, then copied
-    for i, t in enumerate(tasks):
+    for i, t in enumerate(conditions):
         for e in t.episodes():
-            key = _blind_key(t, e)
+            key = _blind_key(t, e, state)
             if key in seen:
                 copies.append((i, e[2], key))
                 continue
@@ -149,7 +162,7 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
             jobs.append((i, (t, e), key))
     jobs.sort(key=lambda j: cost[j[1][0].traffic])
     bar = tqdm(total=len(jobs), unit="episode", desc="drive", disable=not progress, smoothing=0.05)
-    results: list[list[Episode]] = [[] for _ in tasks]
+    results: list[list[Episode]] = [[] for _ in conditions]
     driven: dict[tuple, Episode] = {}
 
     def done(k: int, ep: Episode) -> None:
@@ -162,10 +175,10 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
     try:
         if workers == 1:
             for k, (_, job, _) in enumerate(jobs):
-                done(k, drive_one(job))
+                done(k, state.drive(*job))
         else:
-            with mp.get_context("spawn").Pool(min(workers, len(jobs)), initializer=_one_thread) as pool:
-                for k, ep in pool.imap_unordered(_indexed, [(k, job) for k, (_, job, _) in enumerate(jobs)]):
+            with mp.get_context("spawn").Pool(min(workers, len(jobs)), initializer=_init_pool_process) as pool:
+                for k, ep in pool.imap_unordered(_drive_in_pool, [(k, job) for k, (_, job, _) in enumerate(jobs)]):
                     done(k, ep)
     finally:
         bar.close()
@@ -174,13 +187,10 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
     return [sorted(r, key=lambda e: (e.repetition, e.route)) for r in results]
 
 
-def _blind_key(task: Task, episode: tuple) -> tuple | None:
+def _blind_key(condition: Condition, episode: tuple, state: WorkerState) -> tuple | None:
     """What an episode's outcome depends on when the agent has no camera: all but the weather."""
-    if task.video_dir is not None or list(_agent(task).sensors):
+    c = condition
+    if c.video_dir is not None or list(state.agent(c).sensors):
         return None
     route, repetition, _, seed = episode
-    return (repr(task.agent), task.town, task.traffic, task.max_route_m, task.max_steps, route, repetition, seed)
-
-
-def _indexed(job: tuple[int, tuple]) -> tuple[int, Episode]:
-    return job[0], drive_one(job[1])
+    return (repr(c.agent), c.town, c.traffic, c.max_route_m, c.max_steps, route, repetition, seed)

@@ -23,14 +23,15 @@ class DrivingEvalCallback(L.Callback):
     def __init__(self, every_n_steps: int = 5000, routes: int = 3, town: str = "town01", traffic: str = "regular",
                  weather: str = "train", max_route_m: float | None = 150.0, max_steps: int | None = None,
                  seed: int = 0):
-        from arl.drive.benchmark import Task
+        from arl.drive.benchmark import Condition
         from arl.drive.routes import select_routes
 
         if every_n_steps < 1:
             raise ConfigError(f"callbacks.driving.every_n_steps: must be at least 1, not {every_n_steps}")
         self.every_n_steps = every_n_steps
-        self.task = Task(agent={}, town=town, traffic=traffic, weather=weather, routes=select_routes(town, routes),
-                         seed=seed, max_route_m=max_route_m, max_steps=max_steps)
+        self.condition = Condition(agent={}, town=town, traffic=traffic, weather=weather,
+                                   routes=select_routes(town, routes), seed=seed, max_route_m=max_route_m,
+                                   max_steps=max_steps)
         self.env = None
         self.history: list[dict] = []
 
@@ -38,9 +39,9 @@ class DrivingEvalCallback(L.Callback):
         if not hasattr(pl_module, "action_head"):
             raise ConfigError(f"callbacks.driving: objective {type(pl_module).__name__} predicts no actions and "
                               f"cannot drive; use it with objective=bc (or leave callbacks=default)")
-        from arl.drive.benchmark import check_task
+        from arl.drive.benchmark import check_condition
 
-        check_task(self.task)
+        check_condition(self.condition)
 
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         step = trainer.global_step
@@ -60,7 +61,7 @@ class DrivingEvalCallback(L.Callback):
         from arl.drive.routes import route_spec
         from arl.plugins.agents.end_to_end import PolicyAgent
 
-        t = self.task
+        t = self.condition
         if self.env is None:
             self.env = make_env(t.town, t.traffic, PolicyAgent.sensors, t.max_steps)
         agent = PolicyAgent(pl_module)

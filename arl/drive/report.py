@@ -1,8 +1,8 @@
 """Driving tables in the layout of the paper's Tables 3 and 4.
 
 One row per technique (agent), and per condition (town + weather set) the success rate
-of each task (empty, regular, dense) and the traffic-light column (T.L.: % of lights
-passed that were crossed in red, over all three tasks), each as mean ± std over the
+of each traffic level (empty, regular, dense) and the traffic-light column (T.L.: % of
+lights passed that were crossed in red, over all three levels), each as mean ± std over the
 repetitions of every run of that technique (seeds are separate runs and pool here).
 ``metric="route_completion"`` gives the same layout for the mean % of the route driven,
 which still tells techniques apart where none reaches a goal (as at mini scale).
@@ -25,7 +25,8 @@ import json
 import statistics
 from pathlib import Path
 
-TASKS = ("empty", "regular", "dense")
+from arl.sim.scene import TRAFFIC
+
 TOWN_ORDER = {"town01": 0, "town02": 1}
 WEATHER_ORDER = {"train": 0, "new": 1}
 
@@ -75,7 +76,7 @@ def driving_table(run_dirs, metric: str = "success_rate") -> list[dict]:
         r = json.loads(path.read_text())
         cond = f"{r['town']} {r['weather']}"
         per = r.get("per_repetition", {})
-        c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in TASKS})
+        c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in TRAFFIC})
         c.setdefault(r["traffic"], []).extend(per.get(metric, [r[metric]]))
         if metric == "success_rate":
             c.setdefault("tl", []).extend(per.get("red_light_rate", [r["red_light_rate"]]))
@@ -104,7 +105,7 @@ def _cell(stat: dict | None, latex: bool = False) -> str:
 def format_table(rows: list[dict], fmt: str = "markdown") -> str:
     """``markdown``, ``latex`` (a booktabs tabular as in the paper) or ``csv``."""
     conds = _conditions(rows)
-    cols = [*TASKS, "tl"] if any("tl" in c for r in rows for c in r["conditions"].values()) else list(TASKS)
+    cols = [*TRAFFIC, "tl"] if any("tl" in c for r in rows for c in r["conditions"].values()) else list(TRAFFIC)
     names = {"empty": "Empty", "regular": "Regular", "dense": "Dense", "tl": "T.L."}
     if fmt == "csv":
         buf = io.StringIO()

@@ -24,8 +24,11 @@ from omegaconf import DictConfig, OmegaConf
 from arl.config import ConfigError, check_keys
 
 log = logging.getLogger("arl.experiment")
-TOP_LEVEL = {"task", "experiment", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
-             "probe", "drive", "report", "out_dir", "data_dir", "pretrain_dir", "launcher", "workers", "dry_run"}
+TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
+             "probe", "drive", "report", "out_dir", "dataset_dir", "pretrain_dir", "launcher", "workers", "dry_run"}
+# the sections of a recipe that are lists or maps of their own
+PRETRAIN_ROW = {"label", "objective", "dataset"}
+DRIVE = {"traffic", "conditions", "end_to_end"}
 
 
 class Summary:
@@ -98,7 +101,7 @@ def collect_datasets(cfg, run: Runner) -> dict[str, Path]:
     paths = {}
     for key, preset in cfg.datasets.items():
         name = f"{cfg.scale.prefix}{preset}"
-        path = Path(cfg.data_dir) / name
+        path = Path(cfg.dataset_dir) / name
         paths[key] = path
         if (path / "manifest.json").exists():
             continue
@@ -107,15 +110,15 @@ def collect_datasets(cfg, run: Runner) -> dict[str, Path]:
     return paths
 
 
-def labelled_subsets(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]:
+def labelled_subsets(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, Path]:
     """Labelled sets by scale.labels key: a number is a fraction of the source, 'Nh' hours."""
     keys = cfg.labelled.labels
     keys = [keys] if isinstance(keys, str) else list(keys)
-    src, out = data[cfg.labelled["from"]], {}
+    src, out = datasets[cfg.labelled["from"]], {}
     for key in keys:
         size = str(cfg.scale.labels[key])
         flag = ["--hours", size[:-1]] if size.endswith("h") else ["--fraction", size]
-        path = Path(cfg.data_dir) / f"{src.name}_labelled_{size}"
+        path = Path(cfg.dataset_dir) / f"{src.name}_labelled_{size}"
         if not (path / "manifest.json").exists():
             run(f"subset {key}", ["arl", "data", "subset", str(src), *flag, "--out", str(path), "--seed", "0"])
         out[key] = path
@@ -130,7 +133,7 @@ def _args_hash(args: list[str]) -> str:
     return hashlib.sha256("\n".join(sorted(args)).encode()).hexdigest()[:10]
 
 
-def pretrain(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]:
+def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, Path]:
     """Encoders by row label; one arl-train multirun per pre-training dataset.
 
     Encoders live in ``pretrain_dir``, shared between experiments, in a folder named
@@ -143,16 +146,16 @@ def pretrain(cfg, data: dict[str, Path], run: Runner) -> dict[str, Path]:
         if row.objective == "imagenet" and not s.imagenet:
             log.info("row %s skipped: the %s encoder has no ImageNet weights", row.label, s.encoder)
             continue
-        if row.data not in folders:
+        if row.dataset not in folders:
             args = [f"encoder={s.encoder}", f"trainer={s.trainer}", f"trainer.max_steps={s.pretrain_steps}",
-                    f"data.batch_size={s.batch_size}", f"data.train={data[row.data]}",
+                    f"data.batch_size={s.batch_size}", f"data.train={datasets[row.dataset]}",
                     f"data.num_workers={s.loader_workers}", f"data.cameras=[{','.join(s.cameras)}]",
                     f"++objective.lr_milestones=[{s.lr_halve_at}]"]
-            folders[row.data] = (Path(cfg.pretrain_dir) / f"{data[row.data].name}_{_args_hash(args)}", args)
-        folder, _ = folders[row.data]
+            folders[row.dataset] = (Path(cfg.pretrain_dir) / f"{datasets[row.dataset].name}_{_args_hash(args)}", args)
+        folder, _ = folders[row.dataset]
         encoders[row.label] = folder / row.objective / "encoder.pt"
-        if not encoders[row.label].exists() and row.objective not in todo.get(row.data, []):
-            todo.setdefault(row.data, []).append(row.objective)
+        if not encoders[row.label].exists() and row.objective not in todo.get(row.dataset, []):
+            todo.setdefault(row.dataset, []).append(row.objective)
     for key, objectives in todo.items():
         folder, args = folders[key]
         run(f"pretrain {key}", ["arl-train", "-m", f"objective={','.join(objectives)}", *args, f"out_dir={folder}",
@@ -195,17 +198,17 @@ def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> lis
 
 
 def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) -> list[Path]:
-    """One arl-drive multirun over the tasks per (agent, condition); the agents' folders
-    in row order."""
+    """One arl-drive multirun over the traffic levels per (agent, condition); the agents'
+    folders in row order."""
     root, d, rows = Path(cfg.out_dir) / "drive", cfg.drive, []
     for label, args in drive_agents(cfg, encoders, probes):
         rows.append(root / _folder_name(label))
         for cond in d.conditions:
             folder = rows[-1] / f"{cond.town}_{cond.weather}"
-            if all((folder / task / "results.json").exists() for task in d.tasks):
+            if all((folder / traffic / "results.json").exists() for traffic in d.traffic):
                 continue
             run(f"drive {label} {cond.town} {cond.weather}", [
-                "arl-drive", "-m", f"traffic={','.join(d.tasks)}", *args, f"town={cond.town}",
+                "arl-drive", "-m", f"traffic={','.join(d.traffic)}", *args, f"town={cond.town}",
                 f"weather={cond.weather}", f"routes={cfg.scale.routes}", f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
                 f"repetitions={cfg.scale.repetitions}",
                 f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
@@ -214,19 +217,27 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
     return rows
 
 
-def run(cfg: DictConfig, out: Path) -> dict:
+def check_recipe(cfg: DictConfig) -> None:
     check_keys(cfg, TOP_LEVEL, "")
+    for i, row in enumerate(cfg.pretrain):
+        check_keys(row, PRETRAIN_ROW, f"pretrain[{i}].")
+    if cfg.drive:
+        check_keys(cfg.drive, DRIVE, "drive.")
+
+
+def run(cfg: DictConfig, out: Path) -> dict:
+    check_recipe(cfg)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     report = Path(cfg.report.dir)
     summary = None if cfg.dry_run else Summary(out / "summary.json", cfg, report)
     runner = Runner(out, summary)
-    data = collect_datasets(cfg, runner)
-    test = data.get(cfg.test) if cfg.test else None
+    datasets = collect_datasets(cfg, runner)
+    test = datasets.get(cfg.test) if cfg.test else None
     results, probes = [], {}
-    encoders = pretrain(cfg, data, runner) if cfg.pretrain else {}
+    encoders = pretrain(cfg, datasets, runner) if cfg.pretrain else {}
     if cfg.probe:
-        probes = probe(cfg, encoders, labelled_subsets(cfg, data, runner), test, runner)
+        probes = probe(cfg, encoders, labelled_subsets(cfg, datasets, runner), test, runner)
         results = list(probes.values())
     if cfg.drive:
         results = drive(cfg, encoders, probes, runner)

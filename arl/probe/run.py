@@ -29,7 +29,7 @@ from arl.probe.model import AffordanceModel, affordances_by_name
 
 log = logging.getLogger("arl.probe")
 
-TOP_LEVEL = {"task", "seed", "out_dir", "encoder_ckpt", "mode", "affordances", "data", "steps", "batch_size",
+TOP_LEVEL = {"stage", "seed", "out_dir", "encoder_ckpt", "mode", "affordances", "data", "steps", "batch_size",
              "lr", "lr_milestones", "lr_gamma", "freeze_bn", "feature_cache", "label", "progress",
              "trainer", "logger", "callbacks", "experiment", "debug"}
 DATA_KEYS = {"train", "test", "num_workers", "shuffle_buffer", "on_error"}

@@ -12,7 +12,7 @@ from arl.report.probes import probe_table
 from arl.report.table import to_csv, to_latex, to_markdown
 
 log = logging.getLogger("arl.report")
-TOP_LEVEL = {"task", "runs", "kind", "title", "name", "out_dir"}
+TOP_LEVEL = {"stage", "runs", "kind", "title", "name", "out_dir"}
 
 
 def _folders(runs) -> list[str]:

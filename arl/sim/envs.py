@@ -14,17 +14,17 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from arl.sim.scene import NEW_WEATHERS, TRAIN_WEATHERS
+from arl.sim.scene import WEATHER_SETS
 from arl.sim.world import COMMANDS, World
-WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS}
+
 AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle")
 
 
 class TownEnv(gym.Env):
     """Drive the ego of one town.
 
-    ``weather``: a weather name, ``"train"``/``"new"`` (one of the set, drawn per episode),
-    or a list. ``sensors``: plugin names of the ``arl.sensors`` group, built with
+    ``weather``: a weather name, a set of ``WEATHER_SETS`` (``"train"``, ``"new"``, ``"all"``:
+    one of the set, drawn per episode), or a list. ``sensors``: plugin names of the ``arl.sensors`` group, built with
     ``sensor_params[name]``. An episode ends on a collision (``terminate_on_collision``),
     on reaching the goal, or when the ego is more than ``max_route_distance_m`` off its
     route; it is truncated after ``timeout_s_per_m`` seconds per metre of route (or

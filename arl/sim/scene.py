@@ -33,6 +33,11 @@ VEHICLE_KINDS = ("car", "van", "motorbike", "bicycle")
 TRAIN_WEATHERS = ("clear_noon", "wet_noon", "hard_rain_noon", "clear_sunset")
 NEW_WEATHERS = ("wet_sunset", "soft_rain_sunset")
 WEATHERS = TRAIN_WEATHERS + NEW_WEATHERS
+# what ``weather=`` takes besides one weather's name (collection, envs, the benchmark)
+WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS, "all": WEATHERS}
+
+# The benchmark's traffic levels: every town's traffic presets have these names.
+TRAFFIC = ("empty", "regular", "dense")
 
 
 @dataclass

@@ -20,7 +20,7 @@ from arl.data.datamodule import ShardDataModule
 
 log = logging.getLogger("arl.train")
 
-TOP_LEVEL = {"task", "seed", "out_dir", "resume", "encoder", "objective", "data", "trainer",
+TOP_LEVEL = {"stage", "seed", "out_dir", "resume", "encoder", "objective", "data", "trainer",
              "logger", "callbacks", "experiment", "debug"}
 
 

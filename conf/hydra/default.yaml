@@ -6,4 +6,4 @@ sweep:
   subdir: ${hydra.job.num}
 job:
   chdir: false
-  name: ${task}     # names the run's log file (train.log, probe.log, ...)
+  name: ${stage}     # names the run's log file (train.log, probe.log, ...)

@@ -13,6 +13,8 @@ from arl.data.format import read_manifest
 
 from cli_helpers import run_cli
 
+pytestmark = pytest.mark.cli  # every test here runs console scripts
+
 SMALL = ["episodes=3", "frames_per_episode=12", "cameras=[central]", "progress=false", "traffic=regular"]
 
 

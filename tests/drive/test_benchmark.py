@@ -9,7 +9,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from arl.config import ConfigError, conf_dir
-from arl.drive.benchmark import Task, run_tasks
+from arl.drive.benchmark import Condition, run_conditions
 from arl.drive.routes import ROUTES_PER_TOWN, select_routes, town_routes
 
 
@@ -24,27 +24,27 @@ def test_routes_are_fixed_and_long():
 
 
 def test_ground_truth_agent_succeeds_in_dense_traffic(gt_agent_cfg):
-    task = Task(agent=gt_agent_cfg, town="town01", traffic="dense", routes=[0, 1, 2], max_route_m=150.0)
-    (episodes,) = run_tasks([task])
+    condition = Condition(agent=gt_agent_cfg, town="town01", traffic="dense", routes=[0, 1, 2], max_route_m=150.0)
+    (episodes,) = run_conditions([condition])
     assert [e.outcome for e in episodes] == ["success"] * 3
     assert all(e.red_lights_crossed == 0 for e in episodes)
     assert [e.weather for e in episodes] == ["clear_noon", "wet_noon", "hard_rain_noon"]  # weathers cycle
 
 
 def test_results_do_not_depend_on_workers(gt_agent_cfg):
-    task = Task(agent=gt_agent_cfg, town="town02", traffic="regular", routes=[3, 4], repetitions=2,
-                max_route_m=80.0)
-    one = [(e.outcome, e.steps, e.seed) for e in run_tasks([task], workers=1)[0]]
-    two = [(e.outcome, e.steps, e.seed) for e in run_tasks([task], workers=2)[0]]
+    condition = Condition(agent=gt_agent_cfg, town="town02", traffic="regular", routes=[3, 4], repetitions=2,
+                          max_route_m=80.0)
+    one = [(e.outcome, e.steps, e.seed) for e in run_conditions([condition], workers=1)[0]]
+    two = [(e.outcome, e.steps, e.seed) for e in run_conditions([condition], workers=2)[0]]
     assert one == two
     assert len({s for _, _, s in one}) == 4  # every (route, repetition) has its own seed
 
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_camera_less_agent_drives_each_episode_once_for_both_weather_sets(gt_agent_cfg, workers):
-    tasks = [Task(agent=gt_agent_cfg, town="town02", traffic="regular", weather=w, routes=[3, 4], max_route_m=60.0)
-             for w in ("train", "new")]
-    train, new = run_tasks(tasks, workers=workers)
+    conditions = [Condition(agent=gt_agent_cfg, town="town02", traffic="regular", weather=w, routes=[3, 4],
+                            max_route_m=60.0) for w in ("train", "new")]
+    train, new = run_conditions(conditions, workers=workers)
     assert [e.weather for e in new] == ["soft_rain_sunset", "wet_sunset"]  # the new set's own weathers...
     assert [(e.outcome, e.steps) for e in new] == [(e.outcome, e.steps) for e in train]  # ...on the same drive
     assert all(e.cpu_s > 0 for e in train) and all(e.cpu_s == 0 for e in new)  # driven once, copied
@@ -56,7 +56,7 @@ def test_bad_routes_and_towns_are_named():
     with pytest.raises(ConfigError, match="routes: must be 1..25"):
         select_routes("town01", routes=40)
     with pytest.raises(ConfigError, match="town: 'town9' does not exist; towns: town01, town02"):
-        run_tasks([Task(agent={"name": "affordances"}, town="town9")])
+        run_conditions([Condition(agent={"name": "affordances"}, town="town9")])
 
 
 def test_results_files(tmp_path, gt_agent_cfg):
@@ -83,12 +83,23 @@ def test_results_files(tmp_path, gt_agent_cfg):
 
 
 def test_ground_truth_video_renders_cameras_only_for_the_video(tmp_path, gt_agent_cfg):
-    from arl.drive.benchmark import _worker_state
+    from arl.drive.benchmark import WorkerState
 
-    task = Task(agent=gt_agent_cfg, town="town01", traffic="empty", routes=[0], max_route_m=20.0, max_steps=40,
-                video_dir=str(tmp_path))
-    env, agent = _worker_state(task)
+    condition = Condition(agent=gt_agent_cfg, town="town01", traffic="empty", routes=[0], max_route_m=20.0,
+                          max_steps=40, video_dir=str(tmp_path))
+    env, agent = WorkerState().env_and_agent(condition)
     assert agent.sensors == [] and env.sensor_names == ["central", "bev"]
-    (episodes,) = run_tasks([task])
+    (episodes,) = run_conditions([condition])
     (gif,) = tmp_path.glob("town01_empty_clear_noon_r00_k0_*.gif")
     assert gif.stat().st_size > 1000 and episodes[0].steps == 40
+
+
+def test_the_all_weather_set_drives(gt_agent_cfg):
+    """weather=all is every weather, train and new, as arl-collect takes it."""
+    from arl.sim.scene import WEATHERS
+
+    condition = Condition(agent=gt_agent_cfg, town="town01", traffic="empty", weather="all", routes=[0, 1],
+                          max_route_m=20.0, max_steps=40)
+    assert condition.weathers() == WEATHERS
+    (episodes,) = run_conditions([condition])
+    assert len(episodes) >= 2 and {e.weather for e in episodes} <= set(WEATHERS)

@@ -12,7 +12,10 @@ from PIL import Image
 
 from arl.config import ConfigError
 from arl.plugins.agents.end_to_end import load_driving_objective
+from arl.sim.scene import WEATHERS
 from cli_helpers import run_cli
+
+pytestmark = pytest.mark.cli  # every test here runs console scripts
 
 SHORT = ["routes=1", "max_route_m=30", "max_steps=30", "traffic=empty", "workers=1", "progress=false"]
 
@@ -78,3 +81,11 @@ def test_unknown_town_route_and_key_are_named(tmp_path):
     assert proc.returncode == 2 and "agent.lateral.kq: unknown key" in proc.stderr
     proc = run_cli("arl-drive", "+speed=3", f"out_dir={tmp_path / 'd'}", check=False)
     assert proc.returncode == 2 and "speed: unknown key" in proc.stderr
+
+
+def test_arl_drive_weather_all(tmp_path):
+    out = tmp_path / "all"
+    run_cli("arl-drive", "weather=all", "traffic=empty", "routes=2", "max_route_m=20", "max_steps=40", "workers=1",
+            "progress=false", f"out_dir={out}")
+    results = json.loads((out / "results.json").read_text())
+    assert results["episodes"] == 2 and results["weather"] == "all" and results["weathers"] == list(WEATHERS)

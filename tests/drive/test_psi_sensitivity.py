@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from arl import registry
-from arl.drive.benchmark import Task, run_tasks
+from arl.drive.benchmark import Condition, run_conditions
 
 TOOL = Path(__file__).parents[2] / "tools" / "psi_sensitivity.py"
 
@@ -57,12 +57,12 @@ def test_bias_is_added_and_noise_repeats_per_episode(agent_cls, gt_agent_cfg):
 def test_a_biased_psi_drives_off_the_lane_and_a_biased_lookahead_does_not(agent_cls, gt_agent_cfg):
     """The finding the tool reports: zero-mean noise is harmless, a constant bias on psi
     is not, the same bias on the look-ahead angle is."""
-    tasks = [Task(agent={**_params(gt_agent_cfg), "name": "perturbed_psi_test", "bias_deg": b, "noise_deg": n,
-                         "angle": angle},
-                  town="town01", traffic="empty", weather="clear_noon", routes=[0], max_route_m=300.0)
-             for angle, b, n in (("relative_angle", 0.0, 3.0), ("relative_angle", 2.0, 0.0),
-                                 ("lookahead_angle", 2.0, 0.0))]
-    noisy, biased, lookahead = run_tasks(tasks, workers=1)
+    conditions = [Condition(agent={**_params(gt_agent_cfg), "name": "perturbed_psi_test", "bias_deg": b,
+                                   "noise_deg": n, "angle": angle},
+                            town="town01", traffic="empty", weather="clear_noon", routes=[0], max_route_m=300.0)
+                  for angle, b, n in (("relative_angle", 0.0, 3.0), ("relative_angle", 2.0, 0.0),
+                                      ("lookahead_angle", 2.0, 0.0))]
+    noisy, biased, lookahead = run_conditions(conditions, workers=1)
     assert noisy[0].outcome == "success" and lookahead[0].outcome == "success"
     assert biased[0].outcome in ("off_route", "collision_static") and biased[0].completion < 60
 

@@ -37,7 +37,7 @@ def test_rows_pool_seeds_and_repetitions(runs):
     assert [r["technique"] for r in rows] == ["end_to_end (bc)", "affordances (ground_truth)"]
     cell = rows[0]["conditions"]["town01 train"]
     assert cell["dense"] == {"mean": 85.0, "std": 5.0, "n": 2}
-    assert cell["tl"]["mean"] == 11.0 and cell["tl"]["n"] == 6  # all three tasks' lights
+    assert cell["tl"]["mean"] == 11.0 and cell["tl"]["n"] == 6  # all three traffic levels' lights
     assert rows[1]["conditions"]["town02 new"]["dense"]["mean"] == 65.0
 
 

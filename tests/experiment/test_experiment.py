@@ -1,4 +1,4 @@
-"""arl-experiment: every experiment config composes at both scales into real stage commands."""
+"""arl-experiment: every recipe composes at both scales into real stage commands."""
 
 import json
 import sys
@@ -12,15 +12,16 @@ from arl.experiment.run import Runner, Summary
 
 from cli_helpers import run_cli
 
-EXPERIMENTS = sorted(p.stem for p in (Path(conf_dir()) / "experiment").glob("*.yaml"))
+RECIPES = sorted(p.stem for p in (Path(conf_dir()) / "recipe").glob("*.yaml"))
 
 
+@pytest.mark.cli
 @pytest.mark.parametrize("scale", ["mini", "paper"])
-@pytest.mark.parametrize("experiment", EXPERIMENTS)
-def test_experiment_composes_its_stages(experiment, scale, tmp_path):
+@pytest.mark.parametrize("recipe", RECIPES)
+def test_recipe_composes_its_stages(recipe, scale, tmp_path):
     out = tmp_path / "exp"
-    run_cli("arl-experiment", f"experiment={experiment}", f"scale={scale}", "dry_run=true",
-            f"out_dir={out}", f"data_dir={tmp_path / 'data'}")
+    run_cli("arl-experiment", f"recipe={recipe}", f"scale={scale}", "dry_run=true",
+            f"out_dir={out}", f"dataset_dir={tmp_path / 'data'}")
     commands = (out / "commands.log").read_text()
     assert f"dataset={'mini_' if scale == 'mini' else 'paper_'}" in commands
     assert "arl-train -m" in commands or "arl-drive -m" in commands
@@ -31,29 +32,32 @@ def test_experiment_composes_its_stages(experiment, scale, tmp_path):
         assert "objective=imagenet" not in commands.replace("objective=imagenet,", "")
 
 
+@pytest.mark.cli
 def test_experiments_share_identical_pretraining(tmp_path):
     """Table 1 and its town01 twin pre-train the same encoders: one folder for both."""
     folders = []
-    for experiment in ("table1_linear_probe", "supp_town01_probe", "table2_random_vs_expert"):
-        out = tmp_path / experiment
-        run_cli("arl-experiment", f"experiment={experiment}", "dry_run=true", f"out_dir={out}",
-                f"data_dir={tmp_path / 'data'}", f"pretrain_dir={tmp_path / 'enc'}")
+    for recipe in ("table1_linear_probe", "supp_town01_probe", "table2_random_vs_expert"):
+        out = tmp_path / recipe
+        run_cli("arl-experiment", f"recipe={recipe}", "dry_run=true", f"out_dir={out}",
+                f"dataset_dir={tmp_path / 'data'}", f"pretrain_dir={tmp_path / 'enc'}")
         line = next(x for x in (out / "commands.log").read_text().splitlines() if x.startswith("arl-train"))
         folders.append(next(a for a in line.split() if a.startswith("out_dir=")))
     assert folders[0] == folders[1] != folders[2]
     assert folders[0].startswith(f"out_dir={tmp_path / 'enc'}/mini_t1_50h_")
 
 
+@pytest.mark.cli
 def test_experiment_keys_are_strict(tmp_path):
-    proc = run_cli("arl-experiment", "experiment=quickstart", "dry_run=true", f"out_dir={tmp_path}",
+    proc = run_cli("arl-experiment", "recipe=quickstart", "dry_run=true", f"out_dir={tmp_path}",
                    "+pretrian=[]", check=False)
     assert proc.returncode == 2 and "pretrian: unknown key" in proc.stderr
 
 
+@pytest.mark.cli
 @pytest.mark.slow
 def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     out, data = tmp_path / "exp", tmp_path / "data"
-    common = ["experiment=quickstart", f"out_dir={out}", f"data_dir={data}", f"pretrain_dir={tmp_path / 'enc'}",
+    common = ["recipe=quickstart", f"out_dir={out}", f"dataset_dir={data}", f"pretrain_dir={tmp_path / 'enc'}",
               "scale.pretrain_steps=20",
               "scale.probe_steps.linear=200", "datasets.expert=t1_test_1h", "scale.cameras=[central]"]
     run_cli("arl-experiment", *common)
@@ -82,3 +86,26 @@ def test_summary_keeps_the_stages_of_an_interrupted_invocation(tmp_path):
     assert not any(i["finished"] for i in summary["invocations"])
     assert set(summary["stage_seconds"]) == {"ok 0", "ok 1"}
     assert summary["seconds"] == pytest.approx(sum(i["seconds"] for i in summary["invocations"]))
+
+
+def test_recipe_sections_are_strict():
+    """A renamed or mistyped key inside a recipe's rows and sections is named, not read as missing."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import open_dict
+
+    from arl.experiment.run import check_recipe
+
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
+        cfg = compose("reproduce", overrides=["recipe=table3_driving"])
+    check_recipe(cfg)
+    with open_dict(cfg):
+        cfg.drive.tasks = ["empty"]
+    with pytest.raises(ConfigError, match=r"drive.tasks: unknown key; keys: conditions, end_to_end, traffic"):
+        check_recipe(cfg)
+    with open_dict(cfg):
+        del cfg.drive["tasks"]
+        cfg.pretrain[1].data = "expert"
+    with pytest.raises(ConfigError, match=r"pretrain\[1\].data: unknown key"):
+        check_recipe(cfg)

@@ -225,6 +225,7 @@ def test_not_an_encoder_is_named(frames_data, tmp_path):
         load_encoder(ckpt)
 
 
+@pytest.mark.cli
 def test_arl_probe_finetune_and_report_cli(frames_data, tmp_path):
     ckpt = _encoder_run(tmp_path, "bc", frames_data)
     for seed in (0, 1):

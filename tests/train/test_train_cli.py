@@ -15,6 +15,8 @@ from arl.config import build_plugin
 
 from cli_helpers import run_cli
 
+pytestmark = pytest.mark.cli  # every test here runs console scripts
+
 DEBUG = ["debug=default", "data.batch_size=8"]
 
 

@@ -5,13 +5,13 @@ name: table2_random_vs_expert
 title: "Table 2: expert against random pre-training data (20 h), linear probes, test in town02"
 datasets: {expert: t1_20h, random: t1_20h_random, test: t2_test_1h}
 pretrain:
-  - {label: none, objective: none, data: expert}
-  - {label: stdim, objective: stdim, data: expert}
-  - {label: stdim random, objective: stdim, data: random}
-  - {label: forward, objective: forward, data: expert}
-  - {label: forward random, objective: forward, data: random}
-  - {label: inverse, objective: inverse, data: expert}
-  - {label: inverse random, objective: inverse, data: random}
+  - {label: none, objective: none, dataset: expert}
+  - {label: stdim, objective: stdim, dataset: expert}
+  - {label: stdim random, objective: stdim, dataset: random}
+  - {label: forward, objective: forward, dataset: expert}
+  - {label: forward random, objective: forward, dataset: random}
+  - {label: inverse, objective: inverse, dataset: expert}
+  - {label: inverse random, objective: inverse, dataset: random}
 labelled: {from: expert, labels: one_percent}
 test: test
 probe: {mode: linear, seeds: [0, 1, 2]}

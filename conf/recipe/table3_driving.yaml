@@ -5,15 +5,15 @@ name: table3_driving
 title: "Table 3: driving success (%) after fine-tuning with 10% labels"
 datasets: {expert: t1_50h, test: t1_test_1h}
 pretrain:
-  - {label: none, objective: none, data: expert}
-  - {label: imagenet, objective: imagenet, data: expert}
-  - {label: stdim, objective: stdim, data: expert}
-  - {label: forward, objective: forward, data: expert}
-  - {label: inverse, objective: inverse, data: expert}
-  - {label: bc, objective: bc, data: expert}
+  - {label: none, objective: none, dataset: expert}
+  - {label: imagenet, objective: imagenet, dataset: expert}
+  - {label: stdim, objective: stdim, dataset: expert}
+  - {label: forward, objective: forward, dataset: expert}
+  - {label: inverse, objective: inverse, dataset: expert}
+  - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: ten_percent}
 test: test
 probe: {mode: finetune, seeds: [0]}
 drive:
-  tasks: [empty, regular, dense]
+  traffic: [empty, regular, dense]
   conditions: [{town: town01, weather: train}, {town: town02, weather: new}]

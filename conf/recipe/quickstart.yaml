@@ -5,8 +5,8 @@ name: quickstart
 title: "Quick start: linear probes after BC and after no pre-training, test in town02"
 datasets: {expert: t1_20h, test: t2_test_1h}
 pretrain:
-  - {label: none, objective: none, data: expert}
-  - {label: bc, objective: bc, data: expert}
+  - {label: none, objective: none, dataset: expert}
+  - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: one_percent}
 test: test
 probe: {mode: linear, seeds: [0]}

@@ -6,13 +6,13 @@ name: table4_data_ablation
 title: "Table 4: pre-training data (BC) against labelled data, driving success (%)"
 datasets: {h5: t1_5h, h20: t1_20h, h50: t1_50h, test: t1_test_1h}
 pretrain:
-  - {label: no data, objective: none, data: h50}
-  - {label: 5 h data, objective: bc, data: h5}
-  - {label: 20 h data, objective: bc, data: h20}
-  - {label: 50 h data, objective: bc, data: h50}
+  - {label: no data, objective: none, dataset: h50}
+  - {label: 5 h data, objective: bc, dataset: h5}
+  - {label: 20 h data, objective: bc, dataset: h20}
+  - {label: 50 h data, objective: bc, dataset: h50}
 labelled: {from: h50, labels: [half_hour, five_hours]}
 test: test
 probe: {mode: finetune, seeds: [0]}
 drive:
-  tasks: [empty, regular, dense]
+  traffic: [empty, regular, dense]
   conditions: [{town: town01, weather: train}, {town: town02, weather: new}]

@@ -5,11 +5,11 @@ name: supp_bc_driving_vs_pretraining
 title: "Supplementary: BC driving against BC pre-training, driving success (%)"
 datasets: {expert: t1_50h, test: t1_test_1h}
 pretrain:
-  - {label: bc, objective: bc, data: expert}
+  - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: ten_percent}
 test: test
 probe: {mode: finetune, seeds: [0]}
 drive:
-  tasks: [empty, regular, dense]
+  traffic: [empty, regular, dense]
   conditions: [{town: town01, weather: train}, {town: town02, weather: new}]
   end_to_end: [bc]

@@ -5,12 +5,12 @@ name: table1_linear_probe
 title: "Table 1: linear probes (1% labels), test in town02"
 datasets: {expert: t1_50h, test: t2_test_1h}
 pretrain:
-  - {label: none, objective: none, data: expert}
-  - {label: imagenet, objective: imagenet, data: expert}
-  - {label: stdim, objective: stdim, data: expert}
-  - {label: forward, objective: forward, data: expert}
-  - {label: inverse, objective: inverse, data: expert}
-  - {label: bc, objective: bc, data: expert}
+  - {label: none, objective: none, dataset: expert}
+  - {label: imagenet, objective: imagenet, dataset: expert}
+  - {label: stdim, objective: stdim, dataset: expert}
+  - {label: forward, objective: forward, dataset: expert}
+  - {label: inverse, objective: inverse, dataset: expert}
+  - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: one_percent}
 test: test
 probe: {mode: linear, seeds: [0, 1, 2]}
