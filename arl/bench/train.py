@@ -91,7 +91,7 @@ class StepTimer(L.Callback):
 
 
 def framework_step_times(cfg, objective, batches, run_dir: Path) -> list[float]:
-    from arl.train.run import build_trainer
+    from arl.train.trainer import build_trainer
 
     timer = StepTimer()
     trainer = build_trainer(cfg, run_dir, max_steps=len(batches), enable_progress_bar=True)

@@ -5,11 +5,12 @@ from __future__ import annotations
 import contextlib
 import sys
 
+from arl.atomic import WriteError
 from arl.config import ConfigError
 from arl.data.format import DatasetError
 from arl.registry import PluginError
 
-USER_ERRORS = (ConfigError, DatasetError, PluginError, FileNotFoundError)
+USER_ERRORS = (ConfigError, DatasetError, PluginError, FileNotFoundError, WriteError)
 
 
 @contextlib.contextmanager

@@ -12,8 +12,9 @@ number may occur in two parts (the contract's keys and episodes are dataset-wide
 from __future__ import annotations
 
 import os
-import shutil
 from pathlib import Path
+
+from arl.atomic import copy_file
 
 from .format import DatasetError, read_manifest
 from .scan import dataset_samples, new_output_folder
@@ -60,9 +61,7 @@ def _place(src: Path, dst: Path, copy: bool) -> None:
             return
         except OSError:
             pass  # another file system, or links not supported: copy instead
-    tmp = dst.with_name(f".{dst.name}.tmp")
-    shutil.copyfile(src, tmp)
-    os.replace(tmp, dst)
+    copy_file(src, dst, error=DatasetError)
 
 
 def merge_datasets(parts: list[str | Path], out: str | Path, copy: bool = False) -> dict:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import os
 import tarfile
 from collections import Counter
 from pathlib import Path
@@ -18,6 +17,8 @@ from typing import Iterable
 
 import numpy as np
 from PIL import Image
+
+from arl.atomic import atomic_path, write_bytes
 
 from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, FORMAT_NAME, FORMAT_VERSION,
                      IMAGE_SIZE, DatasetError, missing_meta_keys, sample_key)
@@ -43,26 +44,6 @@ def sha256_of(path: Path) -> str:
         for block in iter(lambda: fh.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
-
-
-def _discard(tmp: Path) -> None:
-    try:
-        tmp.unlink(missing_ok=True)
-    except OSError:
-        pass  # the folder itself is unusable: nothing was written there
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except OSError as exc:
-        _discard(tmp)
-        raise DatasetError(f"{path}: cannot write ({exc.strerror or exc})") from None
 
 
 class LabelStats:
@@ -99,10 +80,9 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
     and renamed only once complete and synced.
     """
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
     stats = LabelStats()
     frames = n_episodes = 0
-    try:
+    with atomic_path(path, what="shard", error=DatasetError) as tmp:
         with tarfile.open(tmp, "w", format=tarfile.USTAR_FORMAT) as tar:
             for episode in episodes:
                 n_episodes += 1
@@ -123,15 +103,6 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
                     _add(tar, f"{key}.meta.json", json.dumps(meta, sort_keys=True).encode())
                     stats.add(meta)
                     frames += 1
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except OSError as exc:
-        _discard(tmp)
-        raise DatasetError(f"{path}: cannot write shard ({exc.strerror or exc})") from None
-    except BaseException:
-        _discard(tmp)
-        raise
     return {"name": path.name, "frames": frames, "episodes": n_episodes,
             "sha256": sha256_of(path), "labels": stats.to_json()}
 
@@ -155,5 +126,6 @@ def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: lis
         "shards": [{k: s[k] for k in ("name", "frames", "episodes", "sha256")} for s in shards],
         "labels": stats.to_json(),
     }
-    atomic_write_bytes(Path(folder) / "manifest.json", json.dumps(manifest, indent=1, sort_keys=True).encode())
+    write_bytes(Path(folder) / "manifest.json", json.dumps(manifest, indent=1, sort_keys=True).encode(),
+                error=DatasetError)
     return manifest

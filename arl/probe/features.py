@@ -14,6 +14,7 @@ from pathlib import Path
 import torch
 from tqdm import tqdm
 
+from arl.atomic import save_torch
 from arl.data.datamodule import ShardDataModule
 from arl.nn.load import file_digest
 from arl.probe.labels import labels_of_batch
@@ -64,7 +65,5 @@ def cached_features(encoder, encoder_ckpt: str, data: str, affordances, cache_di
             return cached
     result = extract(encoder, data, affordances, **kw)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(result, tmp)
-    tmp.replace(path)
+    save_torch(result, path)
     return result

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import logging
 from pathlib import Path
@@ -11,6 +10,7 @@ import lightning as L
 import torch
 from tqdm import tqdm
 
+from arl.nn.threads import torch_threads
 from arl.probe.labels import labels_of_batch
 
 log = logging.getLogger("arl.probe")
@@ -23,18 +23,6 @@ def total_loss(affordances, outputs: dict, labels: dict, stats: dict) -> tuple[t
 
 def fit_statistics(affordances, labels: dict) -> dict:
     return {a.name: a.fit_statistics(labels[a.name]) for a in affordances}
-
-
-@contextlib.contextmanager
-def one_thread():
-    """Small matrix ops lose far more to thread hand-offs than they gain: on a busy
-    2-core machine a linear probe ran 12x slower with two threads than with one."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(before)
 
 
 class FusedLinear(torch.nn.Module):
@@ -62,7 +50,9 @@ class FusedLinear(torch.nn.Module):
 def fit_linear(model, train: dict, *, steps: int, batch_size: int, lr: float, lr_milestones, lr_gamma: float,
                seed: int, log_path: Path | None = None, progress: bool = True) -> dict:
     """Adam on the heads over epochs of shuffled cached features (the encoder stays frozen)."""
-    with one_thread():
+    # small matrix ops lose far more to thread hand-offs than they gain: on a busy
+    # 2-core machine a linear probe ran 12x slower with two threads than with one
+    with torch_threads(1):
         return _fit_linear(model, train, steps, batch_size, lr, lr_milestones, lr_gamma, seed, log_path, progress)
 
 

@@ -13,6 +13,7 @@ import torch
 import yaml
 from torch import nn
 
+from arl.atomic import save_torch
 from arl.config import ConfigError, build_plugin
 from arl.data.format import COMMANDS
 from arl.registry import registry
@@ -55,9 +56,7 @@ class AffordanceModel(nn.Module):
     def save(self, run_dir: Path) -> None:
         run_dir = Path(run_dir)
         state = {k: v.detach().cpu().contiguous() for k, v in self.state_dict().items()}
-        tmp = run_dir / f".{WEIGHTS}.tmp"
-        torch.save(state, tmp)
-        tmp.replace(run_dir / WEIGHTS)
+        save_torch(state, run_dir / WEIGHTS)
         spec = {"encoder": self.encoder_spec, "affordances": [a.name for a in self.affordances],
                 "mode": self.mode, "commands": list(COMMANDS)}
         (run_dir / SPEC).write_text(yaml.safe_dump(spec, sort_keys=False))

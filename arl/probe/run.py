@@ -101,7 +101,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         labels, keys = test["labels"], test["keys"]
         n_train = len(train["z"])
     else:
-        from arl.train.run import build_trainer
+        from arl.train.trainer import build_trainer
 
         train_labels = read_labels(data.train, affordances)
         n_train = len(next(iter(train_labels.values())))

@@ -11,59 +11,18 @@ import logging
 from pathlib import Path
 
 import lightning as L
-import torch
-from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import ConfigError, accepted_parameters, build_plugin, check_keys, to_kwargs
+from arl.config import accepted_parameters, build_plugin, check_keys, to_kwargs
 from arl.data.datamodule import ShardDataModule
+from arl.train.export import save_encoder
+from arl.train.logs import one_log_stream
+from arl.train.trainer import build_trainer, resume_checkpoint
 
 log = logging.getLogger("arl.train")
 
 TOP_LEVEL = {"stage", "seed", "out_dir", "resume", "encoder", "objective", "data", "trainer",
              "logger", "callbacks", "experiment", "debug"}
-
-
-class ConfigInCheckpoint(L.Callback):
-    """Stores the composed config (as plain containers) in every checkpoint."""
-
-    def __init__(self, cfg: DictConfig):
-        self.config = OmegaConf.to_container(cfg, resolve=True)
-
-    def on_save_checkpoint(self, trainer, pl_module, checkpoint):
-        checkpoint["arl_config"] = self.config
-
-
-def build_encoder(section):
-    return build_plugin("encoders", section)
-
-
-def save_encoder(encoder: torch.nn.Module, section, run_dir: Path) -> Path:
-    path = run_dir / "encoder.pt"
-    state = {k: v.detach().cpu().contiguous() for k, v in encoder.state_dict().items()}
-    tmp = path.with_name(".encoder.pt.tmp")
-    torch.save(state, tmp)
-    tmp.replace(path)
-    (run_dir / "encoder.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(to_kwargs(section))))
-    return path
-
-
-def build_trainer(cfg: DictConfig, run_dir: Path, **overrides) -> L.Trainer:
-    loggers = [instantiate(c) for c in cfg.logger.values()]
-    callbacks = [instantiate(c) for c in cfg.callbacks.values()] + [ConfigInCheckpoint(cfg)]
-    return L.Trainer(**{**to_kwargs(cfg.trainer), **overrides}, logger=loggers, callbacks=callbacks,
-                     default_root_dir=str(run_dir))
-
-
-def resume_checkpoint(cfg: DictConfig, run_dir: Path) -> str | None:
-    last = run_dir / "checkpoints" / "last.ckpt"
-    if cfg.resume not in ("auto", "never"):
-        raise ConfigError(f"resume: '{cfg.resume}' is not one of auto, never")
-    if last.exists():
-        if cfg.resume == "never":
-            raise ConfigError(f"{last}: the run folder already holds a run; use another out_dir or resume=auto")
-        return str(last)
-    return None
 
 
 def check_config(cfg: DictConfig) -> None:
@@ -73,24 +32,18 @@ def check_config(cfg: DictConfig) -> None:
     check_keys(cfg.data, accepted_parameters(ShardDataModule) - {"pairs", "seed"}, "data.")
 
 
-def _one_log_stream() -> None:
-    """Lightning adds its own console handler; under Hydra, whose root handlers also print
-    and write train.log, every line would appear twice."""
-    for name in ("lightning", "lightning.pytorch", "lightning.fabric"):
-        logger = logging.getLogger(name)
-        for handler in list(logger.handlers):
-            logger.removeHandler(handler)
-        logger.propagate = True
-
-
 def run(cfg: DictConfig, run_dir: Path) -> dict:
     check_config(cfg)
-    _one_log_stream()
+    with one_log_stream():
+        return _train(cfg, run_dir)
+
+
+def _train(cfg: DictConfig, run_dir: Path) -> dict:
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     L.seed_everything(cfg.seed, workers=True, verbose=False)
 
-    encoder = build_encoder(cfg.encoder)
+    encoder = build_plugin("encoders", cfg.encoder)
     objective = build_plugin("objectives", cfg.objective, encoder)
     if not objective.trains:
         path = save_encoder(objective.encoder, cfg.encoder, run_dir)

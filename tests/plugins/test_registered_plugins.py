@@ -86,3 +86,25 @@ def test_agent_drives_a_few_frames(name, bc_run):
         assert action.shape == (3,) and -1 <= action[0] <= 1 and 0 <= action[1] <= 1 and 0 <= action[2] <= 1
         obs, _, terminated, truncated, info = env.step(action)
         assert not (terminated or truncated)
+
+
+@pytest.mark.parametrize("name", AGENTS)
+def test_agent_leaves_the_process_thread_count(name, bc_run):
+    """Torch's thread count is the process's: an agent built and driving in it keeps it."""
+    from arl.sim.envs import TownEnv
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        try:
+            agent = _agent(name)
+        except ConfigError:
+            agent = _agent(name, str(bc_run))
+        assert torch.get_num_threads() == 2
+        env = TownEnv("town01", "empty", sensors=list(agent.sensors))
+        obs, info = env.reset(seed=0)
+        agent.reset()
+        agent.act(obs, info)
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)

@@ -21,7 +21,7 @@ from arl.probe.model import AffordanceModel, affordances_by_name
 from arl.registry import registry
 from arl.report.probes import probe_table
 from arl.report.table import Column, Row, marks, to_latex, to_markdown
-from arl.train.run import save_encoder
+from arl.train.export import save_encoder
 
 from cli_helpers import run_cli
 

@@ -8,6 +8,7 @@ import numpy as np
 import torch
 
 from arl.config import ConfigError
+from arl.nn.threads import torch_threads
 
 
 def load_driving_objective(run_dir: str | Path):
@@ -75,5 +76,11 @@ class EndToEndAgent(PolicyAgent):
     def __init__(self, model_ckpt: str | None = None, threads: int = 1):
         if not model_ckpt:
             raise ConfigError("model_ckpt: agent=end_to_end needs an arl-train objective=bc run folder")
-        torch.set_num_threads(threads)
+        self.threads = threads
         super().__init__(load_driving_objective(model_ckpt))
+
+    def act(self, obs: dict, info: dict) -> np.ndarray:
+        """One frame on ``threads`` threads (a single image: more would only wait on each
+        other), the process's own count restored after it."""
+        with torch_threads(self.threads):
+            return super().act(obs, info)

@@ -1,0 +1,68 @@
+"""Files that appear under their final name only when complete.
+
+A file is written to a hidden temporary beside it (``.NAME.tmp``, same folder and so
+same file system), synced to disk and renamed over the final name, which is atomic: a
+killed run leaves at most a temporary, never a truncated shard, manifest, encoder or
+feature cache under the real name, so that "the file exists" can mean "it is done"
+(arl-collect resumes on that, the feature cache trusts it).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+from pathlib import Path
+from typing import Iterator
+
+
+class WriteError(OSError):
+    """A file could not be written; the message names it and says why."""
+
+
+def temporary_of(path: Path) -> Path:
+    return path.with_name(f".{path.name}.tmp")
+
+
+def _discard(tmp: Path) -> None:
+    try:
+        tmp.unlink(missing_ok=True)
+    except OSError:
+        pass  # the folder itself is unusable: nothing was written there
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, what: str = "", error: type[Exception] = WriteError) -> Iterator[Path]:
+    """The temporary path to write ``path``'s content to; on leaving the block it is
+    synced and renamed to ``path``. Any failure removes it, and an ``OSError`` becomes
+    one line ``PATH: cannot write [what] (reason)`` of the ``error`` class."""
+    path = Path(path)
+    tmp = temporary_of(path)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        _discard(tmp)
+        raise error(f"{path}: cannot write{' ' + what if what else ''} ({exc.strerror or exc})") from None
+    except BaseException:
+        _discard(tmp)
+        raise
+
+
+def write_bytes(path: str | Path, data: bytes, **kw) -> None:
+    with atomic_path(path, **kw) as tmp:
+        tmp.write_bytes(data)
+
+
+def save_torch(obj, path: str | Path, **kw) -> None:
+    import torch
+
+    with atomic_path(path, **kw) as tmp:
+        torch.save(obj, tmp)
+
+
+def copy_file(src: str | Path, dst: str | Path, **kw) -> None:
+    with atomic_path(dst, **kw) as tmp:
+        shutil.copyfile(src, tmp)

@@ -1,0 +1,82 @@
+"""What arl-collect collects: the config's keys checked and turned into a ``CollectSpec``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from omegaconf import DictConfig
+
+from arl.config import ConfigError, check_keys
+from arl.data.format import CAMERAS
+from arl.sim.scene import TRAIN_WEATHERS, WEATHER_SETS, WEATHERS
+
+POLICIES = ("expert", "random")
+TOP_LEVEL = {"stage", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
+             "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
+             "out_dir", "dataset", "progress", "jaywalk_rate"}
+# keys that do not change what is written: a resumed run may change them
+NOT_DATA = {"workers", "out_dir", "progress", "stage", "dataset"}
+
+
+@dataclass
+class CollectSpec:
+    """What to collect; everything here (but workers) decides the dataset's bytes."""
+
+    town: str = "town01"
+    traffic: str = "regular"
+    weathers: tuple[str, ...] = TRAIN_WEATHERS
+    policy: str = "expert"
+    episodes: int = 8
+    frames_per_episode: int = 400
+    cameras: tuple[str, ...] = ("central", "left", "right")
+    episodes_per_shard: int = 1
+    seed: int = 0
+    part: int = 0
+    parts: int = 1
+    route_min_m: float = 300.0
+    jaywalk_rate: float = 0.01
+    jpeg_quality: int = 90
+    extra: dict = field(default_factory=dict)
+
+    def shards(self) -> list[int]:
+        """Shard indices of this part (a cluster job collects one part)."""
+        n = -(-self.episodes // self.episodes_per_shard)
+        return [s for s in range(n) if s % self.parts == self.part]
+
+    def shard_episodes(self, shard: int) -> range:
+        first = shard * self.episodes_per_shard
+        return range(first, min(first + self.episodes_per_shard, self.episodes))
+
+    def weather_of(self, episode: int) -> str:
+        return self.weathers[episode % len(self.weathers)]  # balanced over the set
+
+
+def spec_from_config(cfg: DictConfig) -> CollectSpec:
+    check_keys(cfg, TOP_LEVEL, "")
+    weather = cfg.weather
+    if isinstance(weather, str):
+        weathers = WEATHER_SETS.get(weather, (weather,))
+    else:
+        weathers = tuple(weather)
+    for w in weathers:
+        if w not in WEATHERS:
+            raise ConfigError(f"weather: unknown weather '{w}'; weathers: {', '.join(WEATHERS)} "
+                              f"(or {', '.join(WEATHER_SETS)})")
+    if cfg.policy not in POLICIES:
+        raise ConfigError(f"policy: '{cfg.policy}' is not one of {', '.join(POLICIES)}")
+    for cam in cfg.cameras:
+        if cam not in CAMERAS:
+            raise ConfigError(f"cameras: unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
+    if "central" not in cfg.cameras:
+        raise ConfigError("cameras: the central camera is required (every later stage reads it)")
+    for key in ("episodes", "frames_per_episode", "episodes_per_shard", "parts"):
+        if int(cfg[key]) < 1:
+            raise ConfigError(f"{key}: must be at least 1, not {cfg[key]}")
+    if not 0 <= int(cfg.part) < int(cfg.parts):
+        raise ConfigError(f"part: {cfg.part} is not in 0..{int(cfg.parts) - 1} (parts={cfg.parts})")
+    return CollectSpec(town=cfg.town, traffic=cfg.traffic, weathers=tuple(weathers), policy=cfg.policy,
+                       episodes=int(cfg.episodes), frames_per_episode=int(cfg.frames_per_episode),
+                       cameras=tuple(cfg.cameras), episodes_per_shard=int(cfg.episodes_per_shard),
+                       seed=int(cfg.seed), part=int(cfg.part), parts=int(cfg.parts),
+                       route_min_m=float(cfg.route_min_m), jaywalk_rate=float(cfg.jaywalk_rate),
+                       jpeg_quality=int(cfg.jpeg_quality))

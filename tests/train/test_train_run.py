@@ -1,0 +1,42 @@
+"""arl-train's run() in-process: what it changes in the process is undone when it ends."""
+
+import logging
+
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import open_dict
+
+from arl.config import conf_dir
+from arl.train.logs import LIGHTNING_LOGGERS
+from arl.train.run import run
+
+
+def _train_cfg(out, *overrides):
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
+        cfg = compose("train", overrides=[f"out_dir={out}", *overrides], return_hydra_config=True)
+    with open_dict(cfg):
+        cfg.hydra.runtime.output_dir = str(out)
+    HydraConfig.instance().set_config(cfg)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    return cfg
+
+
+def test_a_run_leaves_lightnings_log_handlers_as_they_were(frames_data, tmp_path):
+    loggers = [logging.getLogger(name) for name in LIGHTNING_LOGGERS]
+    propagate = loggers[1].propagate
+    mine = logging.NullHandler()  # a set-up of the process's own, which the run must keep
+    loggers[0].addHandler(mine)
+    loggers[1].propagate = False
+    before = [(list(lg.handlers), lg.propagate) for lg in loggers]
+    try:
+        cfg = _train_cfg(tmp_path / "run", f"data.train={frames_data}", "debug=default", "trainer.max_steps=2",
+                         "callbacks.progress.refresh_rate=0")
+        result = run(cfg, tmp_path / "run")
+        assert result["steps"] == 2 and (tmp_path / "run" / "encoder.pt").exists()
+        assert [(list(lg.handlers), lg.propagate) for lg in loggers] == before
+    finally:
+        loggers[0].removeHandler(mine)
+        loggers[1].propagate = propagate
