@@ -29,22 +29,13 @@ ROUTE_SEED = 2020  # the paper's year; changing it changes every benchmark numbe
 
 def diameter_m(rm) -> float:
     """Longest shortest route from a lane's start to a lane's middle (one Dijkstra per lane)."""
-    import heapq
+    from arl.sim.road.graph import lane_distances
 
     plen = rm.paths.length
     road = [int(x) for x in np.nonzero(~rm.is_connector)[0]]
     longest = 0.0
     for a in road:
-        dist, heap = {a: 0.0}, [(0.0, a)]
-        while heap:
-            d, lane = heapq.heappop(heap)
-            if d > dist[lane]:
-                continue
-            for nxt in rm.succ[lane, : rm.n_succ[lane]]:
-                nd, nxt = d + plen[lane], int(nxt)
-                if nd < dist.get(nxt, np.inf):
-                    dist[nxt] = nd
-                    heapq.heappush(heap, (nd, nxt))
+        dist, _ = lane_distances(rm, a)
         longest = max(longest, max(dist[b] + plen[b] / 2 for b in road if b != a and b in dist))
     return float(longest)
 

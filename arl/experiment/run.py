@@ -10,18 +10,15 @@ up where it stopped (arl-train itself resumes a half-trained encoder).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
-import shlex
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import ConfigError, check_keys
+from arl.config import check_keys
+from arl.experiment.runner import Runner
+from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, probe
+from arl.experiment.summary import Summary
 
 log = logging.getLogger("arl.experiment")
 TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
@@ -29,192 +26,6 @@ TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain"
 # the sections of a recipe that are lists or maps of their own
 PRETRAIN_ROW = {"label", "objective", "dataset"}
 DRIVE = {"traffic", "conditions", "end_to_end"}
-
-
-class Summary:
-    """The experiment's ``summary.json``, rewritten after every stage: a resumed run keeps
-    the stage times of the invocations before it, an interrupted one those it finished,
-    so ``seconds`` is the whole experiment's time however often it was started."""
-
-    def __init__(self, path: Path, cfg, report: Path):
-        old = json.loads(path.read_text()) if path.exists() else {}
-        if old.get("scale") not in (None, cfg.scale.name):  # another scale in the same folder: start over
-            old = {}
-        self.path, self.t0 = path, time.perf_counter()
-        self.invocation = {"started": time.strftime("%Y-%m-%dT%H:%M:%S"), "seconds": 0.0, "stages": [],
-                           "finished": False,
-                           "command": " ".join(shlex.quote(a) for a in ["arl-experiment", *sys.argv[1:]])}
-        self.data = {"experiment": cfg.name, "scale": cfg.scale.name, "seconds": 0.0,
-                     "stage_seconds": dict(old.get("stage_seconds", {})), "report": str(report),
-                     "invocations": [*old.get("invocations", []), self.invocation]}
-
-    def stage_done(self, stage: str, seconds: float) -> None:
-        stages = self.data["stage_seconds"]
-        stages[stage] = stages.get(stage, 0.0) + seconds
-        self.invocation["stages"].append(stage)
-        self.write()
-
-    def write(self, finished: bool = False) -> dict:
-        self.invocation["seconds"] = time.perf_counter() - self.t0
-        self.invocation["finished"] = finished
-        self.data["seconds"] = sum(i["seconds"] for i in self.data["invocations"])
-        self.path.write_text(json.dumps(self.data, indent=1))
-        return self.data
-
-
-class Runner:
-    """Runs stage commands, logging each into the experiment folder and its time into the
-    summary (none on a dry run, which runs nothing)."""
-
-    def __init__(self, out: Path, summary: Summary | None):
-        self.log_path, self.summary = out / "commands.log", summary
-
-    def __call__(self, stage: str, cmd: list[str]) -> None:
-        line = " ".join(shlex.quote(c) for c in cmd)
-        log.info("[%s] %s", stage, line)
-        with open(self.log_path, "a") as fh:
-            fh.write(f"# {stage}\n{line}\n")
-        if self.summary is None:
-            return
-        t0 = time.perf_counter()
-        try:
-            proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        except BaseException:  # Ctrl-C: the invocation's time so far is kept
-            self.summary.write()
-            raise
-        if proc.returncode != 0:
-            self.summary.write()
-            tail = proc.stderr.strip().splitlines()[-1:] or ["(no output)"]
-            raise ConfigError(f"stage {stage} failed ({proc.returncode}): {tail[0]}  [command: {line}]")
-        self.summary.stage_done(stage, time.perf_counter() - t0)
-
-
-def _hydra_value(value) -> str:
-    return "null" if value is None else str(value)
-
-
-def _launcher(cfg) -> list[str]:
-    return [] if cfg.launcher in (None, "basic") else [f"hydra/launcher={cfg.launcher}"]
-
-
-def collect_datasets(cfg, run: Runner) -> dict[str, Path]:
-    paths = {}
-    for key, preset in cfg.datasets.items():
-        name = f"{cfg.scale.prefix}{preset}"
-        path = Path(cfg.dataset_dir) / name
-        paths[key] = path
-        if (path / "manifest.json").exists():
-            continue
-        run(f"collect {name}", ["arl-collect", f"dataset={name}", f"out_dir={path}", f"workers={cfg.workers}",
-                                "progress=false"])
-    return paths
-
-
-def labelled_subsets(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, Path]:
-    """Labelled sets by scale.labels key: a number is a fraction of the source, 'Nh' hours."""
-    keys = cfg.labelled.labels
-    keys = [keys] if isinstance(keys, str) else list(keys)
-    src, out = datasets[cfg.labelled["from"]], {}
-    for key in keys:
-        size = str(cfg.scale.labels[key])
-        flag = ["--hours", size[:-1]] if size.endswith("h") else ["--fraction", size]
-        path = Path(cfg.dataset_dir) / f"{src.name}_labelled_{size}"
-        if not (path / "manifest.json").exists():
-            run(f"subset {key}", ["arl", "data", "subset", str(src), *flag, "--out", str(path), "--seed", "0"])
-        out[key] = path
-    return out
-
-
-def _folder_name(row: str) -> str:
-    return row.replace(",", "").replace(" ", "_")
-
-
-def _args_hash(args: list[str]) -> str:
-    return hashlib.sha256("\n".join(sorted(args)).encode()).hexdigest()[:10]
-
-
-def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, Path]:
-    """Encoders by row label; one arl-train multirun per pre-training dataset.
-
-    Encoders live in ``pretrain_dir``, shared between experiments, in a folder named
-    after the dataset and a hash of the training arguments: Tables 1, 3 and 4 pre-train
-    the same encoders on the same data, and each is trained once.
-    """
-    s = cfg.scale
-    encoders, todo, folders = {}, {}, {}
-    for row in cfg.pretrain:
-        if row.objective == "imagenet" and not s.imagenet:
-            log.info("row %s skipped: the %s encoder has no ImageNet weights", row.label, s.encoder)
-            continue
-        if row.dataset not in folders:
-            args = [f"encoder={s.encoder}", f"trainer={s.trainer}", f"trainer.max_steps={s.pretrain_steps}",
-                    f"data.batch_size={s.batch_size}", f"data.train={datasets[row.dataset]}",
-                    f"data.num_workers={s.loader_workers}", f"data.cameras=[{','.join(s.cameras)}]",
-                    f"++objective.lr_milestones=[{s.lr_halve_at}]"]
-            folders[row.dataset] = (Path(cfg.pretrain_dir) / f"{datasets[row.dataset].name}_{_args_hash(args)}", args)
-        folder, _ = folders[row.dataset]
-        encoders[row.label] = folder / row.objective / "encoder.pt"
-        if not encoders[row.label].exists() and row.objective not in todo.get(row.dataset, []):
-            todo.setdefault(row.dataset, []).append(row.objective)
-    for key, objectives in todo.items():
-        folder, args = folders[key]
-        run(f"pretrain {key}", ["arl-train", "-m", f"objective={','.join(objectives)}", *args, f"out_dir={folder}",
-                                "hydra.sweep.subdir=${objective.name}", *_launcher(cfg)])
-    return encoders
-
-
-def probe(cfg, encoders: dict[str, Path], labelled: dict[str, Path], test: Path, run: Runner) -> dict[str, Path]:
-    """Probe runs by row name (one row per encoder and labelled set); seeds in subfolders."""
-    s, p = cfg.scale, cfg.probe
-    rows = {}
-    for key, labels in labelled.items():
-        for label, ckpt in encoders.items():
-            row = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
-            folder = Path(cfg.out_dir) / "probe" / _folder_name(row)
-            rows[row] = folder
-            seeds = [seed for seed in p.seeds if not (folder / f"seed{seed}" / "metrics.json").exists()]
-            if not seeds:
-                continue
-            run(f"probe {row}", [
-                "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}", f"mode={p.mode}",
-                f"data.train={labels}", f"data.test={test}", f"steps={s.probe_steps[p.mode]}",
-                f"batch_size={s.probe_batch_size}", f"label={row}", f"trainer={s.trainer}",
-                f"data.num_workers={s.loader_workers}", f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}",
-                "progress=false", *_launcher(cfg)])
-    return rows
-
-
-def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> list[tuple[str, list[str]]]:
-    """(row name, arl-drive arguments): an affordance driver per fine-tuned probe run, and
-    the end-to-end driver of a BC pre-training run when asked for."""
-    agents = []
-    for row, folder in probes.items():
-        agents.append((row, ["agent=affordances", "affordances=model",
-                             f"model_ckpt={folder / f'seed{cfg.probe.seeds[0]}'}"]))
-    for extra in cfg.drive.get("end_to_end", []):
-        agents.append((f"{extra} end_to_end", ["agent=end_to_end",
-                                               f"model_ckpt={Path(encoders[extra]).parent}"]))
-    return agents
-
-
-def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) -> list[Path]:
-    """One arl-drive multirun over the traffic levels per (agent, condition); the agents'
-    folders in row order."""
-    root, d, rows = Path(cfg.out_dir) / "drive", cfg.drive, []
-    for label, args in drive_agents(cfg, encoders, probes):
-        rows.append(root / _folder_name(label))
-        for cond in d.conditions:
-            folder = rows[-1] / f"{cond.town}_{cond.weather}"
-            if all((folder / traffic / "results.json").exists() for traffic in d.traffic):
-                continue
-            run(f"drive {label} {cond.town} {cond.weather}", [
-                "arl-drive", "-m", f"traffic={','.join(d.traffic)}", *args, f"town={cond.town}",
-                f"weather={cond.weather}", f"routes={cfg.scale.routes}", f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
-                f"repetitions={cfg.scale.repetitions}",
-                f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
-                "progress=false",
-                *_launcher(cfg)])
-    return rows
 
 
 def check_recipe(cfg: DictConfig) -> None:

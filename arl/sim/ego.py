@@ -113,21 +113,10 @@ def plan_route(rm, start_lane: int, start_s: float, rng: np.random.Generator,
     """Shortest lane path to a goal: ``goal_lane``, or a random road lane whose middle is
     at least ``min_m`` along the road (a goal within ``min_m + 150`` m when one exists,
     so that short-route tests stay short)."""
-    import heapq
+    from arl.sim.road.graph import lane_distances
 
     plen = rm.paths.length
-    dist = {start_lane: 0.0}
-    prev = {start_lane: -1}
-    heap = [(0.0, start_lane)]
-    while heap:
-        d, lane = heapq.heappop(heap)
-        if d > dist[lane]:
-            continue
-        for nxt in rm.succ[lane, : rm.n_succ[lane]]:
-            nd = d + plen[lane]
-            if nxt not in dist or nd < dist[nxt]:
-                dist[int(nxt)], prev[int(nxt)] = nd, lane
-                heapq.heappush(heap, (nd, int(nxt)))
+    dist, prev = lane_distances(rm, start_lane)
     if goal_lane is None:
         ahead = {k: d + plen[k] / 2 - start_s for k, d in dist.items() if not rm.is_connector[k] and k != start_lane}
         ok = sorted(k for k, d in ahead.items() if min_m <= d <= min_m + 150)

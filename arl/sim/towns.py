@@ -156,6 +156,16 @@ def _ground(rm: R.RoadMap, res: float):
     return g
 
 
+def buildings(rm: R.RoadMap):
+    """The town's buildings, placed once per process and town (see :func:`place_buildings`)."""
+    return _buildings(rm.spec)
+
+
+@lru_cache(maxsize=16)
+def _buildings(spec: R.TownSpec):
+    return place_buildings(roadmap(spec))
+
+
 def place_buildings(rm: R.RoadMap):
     """Boxes along the edges of every block and around the town, on grass only.
 
@@ -212,7 +222,7 @@ def solid_raster(rm: R.RoadMap, res: float = 0.25):
     x0, y0, x1, y1 = rm.extent
     shape = (int(math.ceil((y1 - y0) / res)), int(math.ceil((x1 - x0) / res)))
     solid = np.zeros(shape, bool)
-    for cx, cy, hx, hy, _, _ in rm.buildings[0]:
+    for cx, cy, hx, hy, _, _ in buildings(rm)[0]:
         c0, c1 = int((cx - hx - x0) / res), int((cx + hx - x0) / res)
         r0, r1 = int((cy - hy - y0) / res), int((cy + hy - y0) / res)
         solid[r0:r1, c0:c1] = True
@@ -222,7 +232,7 @@ def solid_raster(rm: R.RoadMap, res: float = 0.25):
 @lru_cache(maxsize=8)
 def _static(spec: R.TownSpec, res: float) -> StaticScene:
     rm = roadmap(spec)
-    b, style = rm.buildings
+    b, style = buildings(rm)
     x0, y0, _, _ = rm.extent
     return StaticScene(name=spec.name, ground=_ground(rm, res), x0=x0, y0=y0, res=res,
                        buildings=b, building_style=style, light_poles=rm.light_poles,

@@ -18,7 +18,7 @@ from arl.sim.lights import Lights
 from arl.sim.pedestrians import Pedestrians
 from arl.sim.road import LANE_WIDTH, RoadMap, TownSpec
 from arl.sim.scene import RED, FrameState, StaticScene
-from arl.sim.towns import roadmap, solid_raster
+from arl.sim.towns import roadmap, solid_raster, static_scene
 from arl.sim.traffic import Traffic
 
 COMMANDS = ("follow", "left", "right", "straight")
@@ -76,7 +76,7 @@ class World:
     @property
     def static(self) -> StaticScene:
         if self._static is None:
-            self._static = self.rm.static_scene()
+            self._static = static_scene(self.rm)
         return self._static
 
     def reset(self, seed: int, route: tuple[int, float, int] | None = None) -> dict:

@@ -8,7 +8,8 @@ import pytest
 from omegaconf import OmegaConf
 
 from arl.config import ConfigError, conf_dir
-from arl.experiment.run import Runner, Summary
+from arl.experiment.runner import Runner
+from arl.experiment.summary import Summary
 
 from cli_helpers import run_cli
 

@@ -71,7 +71,7 @@ def test_generator_is_seeded_and_scales_traffic():
 
 
 def test_static_scene(rm01):
-    st = rm01.static_scene()
+    st = towns.static_scene(rm01)
     assert st.style == "town01" and 0.1 <= st.res <= 0.2
     present = set(np.unique(st.ground).tolist())
     assert present == set(range(len(MATERIALS)))
