@@ -8,7 +8,7 @@ defaults:
 stage: drive
 town: town01          # town01 (training) | town02 (new) | a town plugin
 traffic: dense        # empty | regular | dense
-weather: train        # train | new | one weather name
+weather: train        # train | new | all | one weather name
 # agent=affordances: where the affordances come from (ground_truth | model)
 affordances: ground_truth
 # agent=affordances affordances=model: an arl-probe run folder;

@@ -4,20 +4,12 @@ and passes that stage's key checks (a typo in one is an error, as on the command
 from pathlib import Path
 
 import pytest
-from hydra import compose, initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
-
 from arl.config import ConfigError, check_keys, conf_dir
 
 from cli_helpers import run_cli
+from stage_helpers import compose_stage
 
 OVERRIDE_FILES = sorted(p.stem for p in (Path(conf_dir()) / "experiment").glob("*.yaml"))
-
-
-def _compose(stage: str, *overrides: str):
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
-        return compose(stage, overrides=list(overrides))
 
 
 def _checked(stage: str, cfg) -> None:
@@ -39,7 +31,7 @@ def test_every_override_file_composes_with_a_stage(name):
     fits = []
     for stage in ("train", "probe"):
         try:
-            _checked(stage, _compose(stage, f"experiment={name}"))
+            _checked(stage, compose_stage(stage, f"experiment={name}"))
         except Exception:  # noqa: BLE001  a group or key this stage lacks
             continue
         fits.append(stage)
@@ -47,7 +39,7 @@ def test_every_override_file_composes_with_a_stage(name):
 
 
 def test_paper_bc_sets_the_papers_pretraining():
-    cfg = _compose("train", "experiment=paper_bc", "data.train=DATA")
+    cfg = compose_stage("train", "experiment=paper_bc", "data.train=DATA")
     assert cfg.objective.name == "bc" and cfg.encoder.name == "resnet34" and cfg.trainer.accelerator == "gpu"
     assert cfg.data.batch_size == 120 and cfg.trainer.max_steps == 100000
     assert list(cfg.objective.lr_milestones) == [75000] and list(cfg.data.cameras) == ["central", "left", "right"]
@@ -55,7 +47,7 @@ def test_paper_bc_sets_the_papers_pretraining():
 
 
 def test_paper_finetune_sets_the_papers_finetuning():
-    cfg = _compose("probe", "experiment=paper_finetune")
+    cfg = compose_stage("probe", "experiment=paper_finetune")
     assert cfg.mode == "finetune" and cfg.steps == 100000 and cfg.batch_size == 120
     assert cfg.trainer.accelerator == "gpu"
 
@@ -63,14 +55,14 @@ def test_paper_finetune_sets_the_papers_finetuning():
 def test_a_recipe_is_not_an_override_file():
     """Recipes (conf/recipe/) are arl-experiment's; a stage never composes one."""
     with pytest.raises(Exception, match="experiment/quickstart"):
-        _compose("train", "experiment=quickstart")
+        compose_stage("train", "experiment=quickstart")
 
 
 def test_a_typo_in_an_override_file_is_an_error(tmp_path):
     conf = tmp_path / "experiment"
     conf.mkdir()
     (conf / "typo.yaml").write_text("# @package _global_\ndata:\n  bach_size: 3\n")
-    cfg = _compose("train", f"hydra.searchpath=[file://{tmp_path}]", "experiment=typo")
+    cfg = compose_stage("train", f"hydra.searchpath=[file://{tmp_path}]", "experiment=typo")
     with pytest.raises(ConfigError, match="data.bach_size: unknown key"):
         _checked("train", cfg)
 

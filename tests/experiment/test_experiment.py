@@ -91,15 +91,12 @@ def test_summary_keeps_the_stages_of_an_interrupted_invocation(tmp_path):
 
 def test_recipe_sections_are_strict():
     """A renamed or mistyped key inside a recipe's rows and sections is named, not read as missing."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
     from omegaconf import open_dict
 
     from arl.experiment.run import check_recipe
+    from stage_helpers import compose_stage
 
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
-        cfg = compose("reproduce", overrides=["recipe=table3_driving"])
+    cfg = compose_stage("reproduce", "recipe=table3_driving")
     check_recipe(cfg)
     with open_dict(cfg):
         cfg.drive.tasks = ["empty"]

@@ -7,13 +7,9 @@ import numpy as np
 import pytest
 import torch
 import yaml
-from hydra import compose, initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
-from hydra.core.hydra_config import HydraConfig
-from omegaconf import open_dict
 from sklearn.metrics import f1_score
 
-from arl.config import ConfigError, build_plugin, conf_dir
+from arl.config import ConfigError, build_plugin
 from arl.data.format import DatasetError
 from arl.probe.affordance import BinaryAffordance, angle_mae_split, f1_positive
 from arl.probe.fit import fit_linear
@@ -24,6 +20,7 @@ from arl.report.table import Column, Row, marks, to_latex, to_markdown
 from arl.train.export import save_encoder
 
 from cli_helpers import run_cli
+from stage_helpers import stage_config
 
 FOUR = ["pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"]
 
@@ -137,16 +134,8 @@ def _encoder_run(tmp_path, objective, frames_data, steps=2):
 
 
 def _probe_cfg(tmp_path, *overrides):
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
-        cfg = compose("probe", overrides=[f"out_dir={tmp_path}", "progress=false", "data.num_workers=0",
-                                          f"feature_cache={tmp_path / 'cache'}", *overrides], return_hydra_config=True)
-    with open_dict(cfg):
-        cfg.hydra.runtime.output_dir = str(tmp_path)
-    HydraConfig.instance().set_config(cfg)
-    with open_dict(cfg):
-        del cfg["hydra"]
-    return cfg
+    return stage_config("probe", tmp_path, "progress=false", "data.num_workers=0",
+                        f"feature_cache={tmp_path / 'cache'}", *overrides)
 
 
 @pytest.mark.parametrize("objective", [o for o in registry("objectives").names() if o != "imagenet"])

@@ -2,26 +2,10 @@
 
 import logging
 
-from hydra import compose, initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
-from hydra.core.hydra_config import HydraConfig
-from omegaconf import open_dict
-
-from arl.config import conf_dir
 from arl.train.logs import LIGHTNING_LOGGERS
 from arl.train.run import run
 
-
-def _train_cfg(out, *overrides):
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
-        cfg = compose("train", overrides=[f"out_dir={out}", *overrides], return_hydra_config=True)
-    with open_dict(cfg):
-        cfg.hydra.runtime.output_dir = str(out)
-    HydraConfig.instance().set_config(cfg)
-    with open_dict(cfg):
-        del cfg["hydra"]
-    return cfg
+from stage_helpers import stage_config
 
 
 def test_a_run_leaves_lightnings_log_handlers_as_they_were(frames_data, tmp_path):
@@ -32,8 +16,8 @@ def test_a_run_leaves_lightnings_log_handlers_as_they_were(frames_data, tmp_path
     loggers[1].propagate = False
     before = [(list(lg.handlers), lg.propagate) for lg in loggers]
     try:
-        cfg = _train_cfg(tmp_path / "run", f"data.train={frames_data}", "debug=default", "trainer.max_steps=2",
-                         "callbacks.progress.refresh_rate=0")
+        cfg = stage_config("train", tmp_path / "run", f"data.train={frames_data}", "debug=default",
+                           "trainer.max_steps=2", "callbacks.progress.refresh_rate=0")
         result = run(cfg, tmp_path / "run")
         assert result["steps"] == 2 and (tmp_path / "run" / "encoder.pt").exists()
         assert [(list(lg.handlers), lg.propagate) for lg in loggers] == before

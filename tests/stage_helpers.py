@@ -1,0 +1,31 @@
+"""Stage configs composed in-process from conf/, as the console scripts compose them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, open_dict
+
+from arl.config import conf_dir
+
+
+def compose_stage(stage: str, *overrides: str, hydra: bool = False) -> DictConfig:
+    """``conf/<stage>.yaml`` with the command line ``overrides``."""
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
+        return compose(stage, overrides=list(overrides), return_hydra_config=hydra)
+
+
+def stage_config(stage: str, run_dir: Path, *overrides: str) -> DictConfig:
+    """The config a stage's run() gets, with Hydra's run-time state set up for ``run_dir``
+    (callbacks resolve ``${hydra:runtime.output_dir}``), as under the console script."""
+    cfg = compose_stage(stage, f"out_dir={run_dir}", *overrides, hydra=True)
+    with open_dict(cfg):
+        cfg.hydra.runtime.output_dir = str(run_dir)
+    HydraConfig.instance().set_config(cfg)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    return cfg
