@@ -119,7 +119,7 @@ class _InMemory:
 
 def framework_rates(cfg, device: torch.device, windows: Windows, batch_size: int, run_dir: Path) -> dict:
     """arl-train's trainer and callbacks over in-memory batches, timed by StepWindows."""
-    from arl.train import build_trainer
+    from arl.train.trainer import build_trainer
 
     objective = _objective(cfg, torch.device("cpu"))
     batches = _batches(4, batch_size, str(device), objective.needs_pairs)

@@ -29,7 +29,7 @@ from arl.probe.model import AffordanceModel, affordances_by_name
 
 log = logging.getLogger("arl.probe")
 
-TOP_LEVEL = {"task", "seed", "out_dir", "encoder_ckpt", "mode", "affordances", "data", "steps", "batch_size",
+TOP_LEVEL = {"stage", "seed", "out_dir", "encoder_ckpt", "mode", "affordances", "data", "steps", "batch_size",
              "lr", "lr_milestones", "lr_gamma", "freeze_bn", "feature_cache", "label", "progress",
              "trainer", "logger", "callbacks", "experiment", "debug"}
 DATA_KEYS = {"train", "test", "num_workers", "shuffle_buffer", "on_error"}
@@ -106,7 +106,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         labels, keys = test["labels"], test["keys"]
         n_train = len(train["z"])
     else:
-        from arl.train import build_trainer
+        from arl.train.trainer import build_trainer
 
         train_labels = read_labels(data.train, affordances)
         n_train = len(next(iter(train_labels.values())))

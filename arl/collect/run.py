@@ -1,0 +1,71 @@
+"""arl-collect: drive episodes in ARL-Town and write the contract's dataset folder.
+
+Episodes are independent jobs grouped into fixed shards (shard s holds episodes
+s*E .. s*E+E-1), and every episode is seeded from (seed, episode index) alone, so the
+bytes of a shard do not depend on how many workers wrote it, on which machine of a
+cluster, or on whether the run was interrupted. A shard appears under its final name
+only once complete, and the manifest is written last: re-running the same command
+keeps finished shards, redoes unfinished ones and then writes the manifest.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from arl.atomic import write_bytes
+from arl.collect.shards import collect_shards, shard_entry, shard_name
+from arl.collect.spec import NOT_DATA, spec_from_config
+from arl.config import ConfigError
+from arl.data.format import DatasetError
+from arl.data.writer import write_manifest
+
+log = logging.getLogger("arl.collect")
+
+
+def _check_resumable(out: Path, cfg_data: dict) -> None:
+    marker = out / ".collect.json"
+    if marker.exists():
+        before = json.loads(marker.read_text())
+        changed = sorted(k for k in set(before) | set(cfg_data) if before.get(k) != cfg_data.get(k))
+        if changed:
+            k = changed[0]
+            raise ConfigError(f"{out}: was collected with {k}={before.get(k)!r}, not {cfg_data.get(k)!r}; "
+                              f"use another out_dir, or the same config to resume")
+    else:
+        existing = [p.name for p in out.glob("*.tar")]
+        if existing:
+            raise DatasetError(f"{out}: holds {len(existing)} shards that arl-collect did not start here; "
+                               f"refusing to mix datasets (use another out_dir)")
+        write_bytes(marker, json.dumps(cfg_data, sort_keys=True, indent=1).encode(), error=DatasetError)
+
+
+def run(cfg: DictConfig, out: Path) -> dict:
+    spec = spec_from_config(cfg)
+    workers = int(cfg.workers)
+    if workers < 1:
+        raise ConfigError(f"workers: must be at least 1, not {workers}")
+    out.mkdir(parents=True, exist_ok=True)
+    cfg_all = OmegaConf.to_container(cfg, resolve=True)
+    cfg_data = {k: v for k, v in cfg_all.items() if k not in NOT_DATA}
+    _check_resumable(out, cfg_data)
+    for tmp in out.glob(".*.tmp"):
+        tmp.unlink()  # a run killed mid-shard leaves these; the shard is redone
+    todo = [s for s in spec.shards() if not (out / shard_name(s)).exists()]
+    done = len(spec.shards()) - len(todo)
+    if done:
+        log.info("resuming: %d of %d shards already complete", done, len(spec.shards()))
+    t0 = time.perf_counter()
+    frames = collect_shards(spec, todo, out, workers, bool(cfg.progress))
+    elapsed = time.perf_counter() - t0
+    entries = [shard_entry(out / shard_name(s)) for s in spec.shards()]
+    manifest = write_manifest(out, entries, fps=1.0 / 0.05, sensors=list(spec.cameras),
+                              config={**cfg_all, "spec": asdict(spec)}, episodes=sum(e["episodes"] for e in entries))
+    log.info("%s: %d frames (%.2f h) in %d shards; collected %d frames in %.1f s (%.0f frames/s)",
+             out, manifest["frames"], manifest["hours"], len(entries), frames, elapsed, frames / max(elapsed, 1e-9))
+    return {"frames": manifest["frames"], "collected": frames, "seconds": elapsed}

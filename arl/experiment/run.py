@@ -1,0 +1,65 @@
+"""arl-experiment: one of the paper's experiments, end to end, as one resumable command.
+
+Each stage is run as the stage's own command (``arl-collect``, ``arl data subset``,
+``arl-train -m``, ``arl-probe -m``, ``arl-drive -m``, ``arl-report``), so that a
+Hydra launcher (``launcher=submitit_slurm``) sends the training and probing sweeps to
+a cluster unchanged, and so that what ran can be rerun by hand from the log. A stage
+whose outputs exist is not redone: rerunning the command after an interruption picks
+up where it stopped (arl-train itself resumes a half-trained encoder).
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from arl.config import check_keys
+from arl.experiment.runner import Runner
+from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, probe
+from arl.experiment.summary import Summary
+
+log = logging.getLogger("arl.experiment")
+TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
+             "probe", "drive", "report", "out_dir", "dataset_dir", "pretrain_dir", "launcher", "workers", "dry_run"}
+# the sections of a recipe that are lists or maps of their own
+PRETRAIN_ROW = {"label", "objective", "dataset"}
+DRIVE = {"traffic", "conditions", "end_to_end"}
+
+
+def check_recipe(cfg: DictConfig) -> None:
+    check_keys(cfg, TOP_LEVEL, "")
+    for i, row in enumerate(cfg.pretrain):
+        check_keys(row, PRETRAIN_ROW, f"pretrain[{i}].")
+    if cfg.drive:
+        check_keys(cfg.drive, DRIVE, "drive.")
+
+
+def run(cfg: DictConfig, out: Path) -> dict:
+    check_recipe(cfg)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    report = Path(cfg.report.dir)
+    summary = None if cfg.dry_run else Summary(out / "summary.json", cfg, report)
+    runner = Runner(out, summary)
+    datasets = collect_datasets(cfg, runner)
+    test = datasets.get(cfg.test) if cfg.test else None
+    results, probes = [], {}
+    encoders = pretrain(cfg, datasets, runner) if cfg.pretrain else {}
+    if cfg.probe:
+        probes = probe(cfg, encoders, labelled_subsets(cfg, datasets, runner), test, runner)
+        results = list(probes.values())
+    if cfg.drive:
+        results = drive(cfg, encoders, probes, runner)
+    if results and summary is not None:  # the rows' folders in the config's order, which the table keeps
+        title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
+        runner("report", ["arl-report", f"runs=[{','.join(map(str, results))}]", f"title='{title}'",
+                          f"name={cfg.name}_{cfg.scale.name}",
+                          f"out_dir={report}"])
+    if summary is None:
+        return {"experiment": cfg.name, "scale": cfg.scale.name, "commands": str(runner.log_path)}
+    done = summary.write(finished=True)
+    log.info("%s done in %.0f s (%.0f s over all invocations); tables in %s", cfg.name,
+             summary.invocation["seconds"], done["seconds"], report)
+    return done

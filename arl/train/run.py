@@ -1,0 +1,69 @@
+"""arl-train: build encoder, objective, data and trainer from a composed config; run it.
+
+Writes the contract's outputs into the run folder: ``encoder.pt`` (state_dict),
+``encoder.yaml`` (which encoder kind with which parameters, so later stages can rebuild
+it), ``checkpoints/last.ckpt`` and ``config.yaml`` (the composed config).
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import lightning as L
+from omegaconf import DictConfig, OmegaConf
+
+from arl.config import accepted_parameters, build_plugin, check_keys, to_kwargs
+from arl.data.datamodule import ShardDataModule
+from arl.nn.compile import compile_encoder, compile_mode
+from arl.train.export import save_encoder
+from arl.train.logs import one_log_stream
+from arl.train.trainer import build_trainer, resume_checkpoint
+
+log = logging.getLogger("arl.train")
+
+TOP_LEVEL = {"stage", "seed", "out_dir", "resume", "encoder", "objective", "data", "trainer",
+             "logger", "callbacks", "experiment", "debug", "compile"}
+
+
+def check_config(cfg: DictConfig) -> None:
+    """Every key must be one something reads: typos in files fail like typos on the command line."""
+    check_keys(cfg, TOP_LEVEL, "")
+    check_keys(cfg.trainer, accepted_parameters(L.Trainer) - {"logger", "callbacks", "default_root_dir"}, "trainer.")
+    check_keys(cfg.data, accepted_parameters(ShardDataModule) - {"pairs", "seed"}, "data.")
+
+
+def run(cfg: DictConfig, run_dir: Path) -> dict:
+    check_config(cfg)
+    with one_log_stream():
+        return _train(cfg, run_dir)
+
+
+def _train(cfg: DictConfig, run_dir: Path) -> dict:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    L.seed_everything(cfg.seed, workers=True, verbose=False)
+
+    encoder = build_plugin("encoders", cfg.encoder)
+    objective = build_plugin("objectives", cfg.objective, encoder)
+    if not objective.trains:
+        path = save_encoder(objective.encoder, cfg.encoder, run_dir)
+        log.info("objective '%s' trains nothing; wrote %s", cfg.objective.name, path)
+        return {"encoder": str(path), "steps": 0}
+
+    data = ShardDataModule(**to_kwargs(cfg.data), pairs=objective.needs_pairs, seed=cfg.seed)
+    mode = compile_mode(cfg.compile)
+    if mode:
+        compile_encoder(objective.encoder, mode)
+    trainer = build_trainer(cfg, run_dir)
+    ckpt = resume_checkpoint(cfg, run_dir)
+    if ckpt:
+        log.info("resuming from %s", ckpt)
+    trainer.fit(objective, datamodule=data, ckpt_path=ckpt, weights_only=True)
+    # last.ckpt is the state at the end of the run, not at the last periodic save
+    trainer.save_checkpoint(run_dir / "checkpoints" / "last.ckpt", weights_only=False)
+    result = {"steps": trainer.global_step}
+    if trainer.is_global_zero:
+        result["encoder"] = str(save_encoder(objective.encoder, cfg.encoder, run_dir))
+        log.info("wrote %s after %d steps", result["encoder"], trainer.global_step)
+    return result

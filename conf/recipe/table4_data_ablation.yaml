@@ -1,0 +1,18 @@
+# @package _global_
+# Table 4: BC pre-training on 0, 5, 20 and 50 h of expert data, fine-tuned with 0.5 h and
+# with 5 h of labels, driving in both towns. Rows as in the paper: grouped by the labels
+# ("half hour labels, 20 h data"); at mini scale the sets are the mini twins of these.
+name: table4_data_ablation
+title: "Table 4: pre-training data (BC) against labelled data, driving success (%)"
+datasets: {h5: t1_5h, h20: t1_20h, h50: t1_50h, test: t1_test_1h}
+pretrain:
+  - {label: no data, objective: none, dataset: h50}
+  - {label: 5 h data, objective: bc, dataset: h5}
+  - {label: 20 h data, objective: bc, dataset: h20}
+  - {label: 50 h data, objective: bc, dataset: h50}
+labelled: {from: h50, labels: [half_hour, five_hours]}
+test: test
+probe: {mode: finetune, seeds: [0]}
+drive:
+  traffic: [empty, regular, dense]
+  conditions: [{town: town01, weather: train}, {town: town02, weather: new}]
