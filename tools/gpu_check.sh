@@ -84,7 +84,7 @@ part_loader() {
 part_train_bf16() { "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision bf16-mixed "${BF16_CASES[@]}" --out "$WORK/train"; }
 part_train_fp32() { "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision 32-true "${FP32_CASES[@]}" --out "$WORK/train"; }
 part_train_decode() { "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision bf16-mixed --objectives bc --decode device --out "$WORK/train"; }
-part_smoke() { "$ARL" bench pipeline --work "$WORK" --stages pretrain probe drive "${SMOKE[@]}"; }
+part_smoke() { "$ARL" bench pipeline --work "$WORK" --stages train probe drive "${SMOKE[@]}"; }
 
 if [ "$CPU_MODE" != "1" ]; then
     "$PY" -c "import torch, sys; sys.exit(0 if torch.cuda.is_available() else 1)" || {

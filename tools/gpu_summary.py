@@ -115,8 +115,9 @@ def _pipeline(rows, lines):
         if not r["ok"]:
             result = f"FAILED: {r['error']}"
         elif r["stage"] == "collect":
-            result = f"{r['frames']:,} frames, {r['episodes']} episodes, {r['shards']} shards ({_n(r['frames_per_s'])} frames/s)"
-        elif r["stage"] == "pretrain":
+            rate = "kept from an earlier run" if r.get("resumed") else f"{_n(r['frames_per_s'])} frames/s"
+            result = f"{r['frames']:,} frames, {r['episodes']} episodes, {r['shards']} shards ({rate})"
+        elif r["stage"] == "train":
             result = (f"{r['steps']} steps of {r['batch_size']} ({r['encoder']}, trainer={r['trainer']}): "
                       f"{_n(r['images_per_s_with_start'])} images/s with the start")
         elif r["stage"] == "probe" and "metrics" in r:
@@ -159,7 +160,7 @@ def verdict(rows) -> list[str]:
     if stages:
         failed = [r for r in stages if not r["ok"]]
         done = {r["stage"] for r in stages if r["ok"]}
-        ok = not failed and {"collect", "pretrain", "probe", "drive"} <= done
+        ok = not failed and {"collect", "train", "probe", "drive"} <= done
         out.append(f"- Paper-scale smoke pipeline: {'ran end to end' if ok else 'did NOT finish'}"
                    + (f" ({failed[0]['stage']} {failed[0]['step']}: {failed[0]['error']})" if failed else "") + ".")
     return out

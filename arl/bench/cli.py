@@ -99,7 +99,7 @@ def add_parser(sub) -> None:
     bench.add_argument("--out", help="train --data: keep the arl-train run folders here")
     bench.add_argument("--work", help="pipeline: the folder for its data, runs and logs")
     bench.add_argument("--scale", default="paper", help="pipeline: the scale whose settings it runs")
-    bench.add_argument("--stages", nargs="+", default=["collect", "pretrain", "probe", "drive"], help="pipeline")
+    bench.add_argument("--stages", nargs="+", default=["collect", "train", "probe", "drive"], help="pipeline")
     for flag, kind in (("--episodes", int), ("--frames", int), ("--test-episodes", int), ("--test-frames", int),
                        ("--collect-workers", int), ("--linear-steps", int), ("--finetune-steps", int),
                        ("--labelled-fraction", float), ("--routes", int), ("--max-route-m", float),

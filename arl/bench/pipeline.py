@@ -1,12 +1,12 @@
 """``arl bench pipeline``: the whole pipeline at a scale's settings, on small data, stage by stage.
 
-A smoke run of what ``arl-experiment ... scale=paper`` runs: the scale's encoder,
+A smoke run of what ``arl-experiment recipe=... scale=paper`` runs: the scale's encoder,
 trainer, batch size, cameras and loader workers, the ``paper_*`` dataset presets, but
 a few dozen episodes, a few hundred steps and 2 routes. Each command's time and result
 is a JSON line. It shows that the path works on a machine and how long each stage
 takes to get going, not the paper's numbers (a few hundred steps learn little).
 Stages find what earlier ones wrote in ``work``: ``--stages collect`` first, other
-measurements on the collected set, then ``--stages pretrain probe drive``.
+measurements on the collected set, then ``--stages train probe drive``.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import os
 import shlex
+import shutil
 import sys
 from pathlib import Path
 
@@ -22,7 +23,7 @@ from omegaconf import OmegaConf
 from arl.bench.commands import CommandFailed, run_logged
 from arl.config import ConfigError, conf_dir
 
-STAGES = ("collect", "pretrain", "probe", "drive")
+STAGES = ("collect", "train", "probe", "drive")
 
 
 def scale_config(name: str):
@@ -50,7 +51,11 @@ class Smoke:
         self.labelled = self.work / "data" / f"{prefix}t1_50h_labelled"
         self.runs = self.work / "runs"
 
-    def run(self, stage: str, step: str, args: list[str], **result) -> dict:
+    def run(self, stage: str, step: str, args: list[str], fresh: Path | None = None, **result) -> dict:
+        """One command; ``fresh``: its output folder, emptied first (a rerun times the
+        stage again instead of finding its outputs)."""
+        if fresh is not None and fresh.exists():
+            shutil.rmtree(fresh)
         print(f"pipeline: {stage} {step} ...", file=sys.stderr, flush=True)
         row = {"name": "pipeline", "stage": stage, "step": step, "command": shlex.join(args)}
         try:
@@ -66,24 +71,26 @@ def _collect(smoke: Smoke, episodes: int, frames: int, test_episodes: int, test_
     prefix = smoke.s.prefix
     for preset, out, eps, n in ((f"{prefix}t1_50h", smoke.train_data, episodes, frames),
                                 (f"{prefix}t2_test_1h", smoke.test_data, test_episodes, test_frames)):
+        # arl-collect resumes: a complete set in ``work`` is kept (and its row says so)
+        resumed = (out / "manifest.json").exists()
         row = smoke.run("collect", preset, [
             "arl-collect", f"dataset={preset}", f"episodes={eps}", f"frames_per_episode={n}", "episodes_per_shard=1",
             f"workers={workers}", f"out_dir={out}", "progress=false"])
         if row["ok"]:
             m = json.loads((out / "manifest.json").read_text())
             row.update(frames=m["frames"], episodes=m["episodes"], shards=len(m["shards"]), cameras=m["sensors"],
-                       frames_per_s=m["frames"] / row["seconds"])
+                       frames_per_s=None if resumed else m["frames"] / row["seconds"], resumed=resumed)
         yield row
 
 
-def _pretrain(smoke: Smoke, steps: int):
-    run_dir = smoke.runs / "pretrain_bc"
+def _train(smoke: Smoke, steps: int):
+    run_dir = smoke.runs / "train_bc"
     s = smoke.s
-    row = smoke.run("pretrain", "bc", [
+    row = smoke.run("train", "bc", [
         "arl-train", "objective=bc", f"encoder={smoke.encoder}", f"trainer={smoke.trainer}",
         f"trainer.max_steps={steps}", f"data.batch_size={smoke.batch_size}", f"data.train={smoke.train_data}",
         f"data.num_workers={smoke.loader_workers}", f"data.cameras=[{','.join(s.cameras)}]",
-        f"++objective.lr_milestones=[{max(1, steps * 3 // 4)}]", f"out_dir={run_dir}"])
+        f"++objective.lr_milestones=[{max(1, steps * 3 // 4)}]", f"out_dir={run_dir}"], fresh=run_dir)
     if row["ok"]:
         row.update(steps=steps, batch_size=smoke.batch_size, encoder=smoke.encoder, trainer=smoke.trainer,
                    images_per_s_with_start=steps * smoke.batch_size / row["seconds"])
@@ -97,18 +104,19 @@ def _metrics(run_dir: Path) -> dict:
 
 def _probe(smoke: Smoke, labelled_fraction: float, linear_steps: int, finetune_steps: int):
     row = smoke.run("probe", "subset", ["arl", "data", "subset", str(smoke.train_data), "--fraction",
-                                        str(labelled_fraction), "--out", str(smoke.labelled), "--seed", "0"])
+                                        str(labelled_fraction), "--out", str(smoke.labelled), "--seed", "0"],
+                    fresh=smoke.labelled)
     yield row
     if not row["ok"]:
         return
-    encoder = smoke.runs / "pretrain_bc" / "encoder.pt"
+    encoder = smoke.runs / "train_bc" / "encoder.pt"
     for mode, steps in (("linear", linear_steps), ("finetune", finetune_steps)):
         run_dir = smoke.runs / f"probe_{mode}"
         row = smoke.run("probe", mode, [
             "arl-probe", f"encoder_ckpt={encoder}", f"mode={mode}", f"data.train={smoke.labelled}",
             f"data.test={smoke.test_data}", f"steps={steps}", f"batch_size={smoke.probe_batch_size}",
             f"trainer={smoke.trainer}", f"data.num_workers={smoke.loader_workers}", "feature_cache=null",
-            f"out_dir={run_dir}", "progress=false"])
+            f"out_dir={run_dir}", "progress=false"], fresh=run_dir)
         if row["ok"]:
             row.update(steps=steps, metrics=_metrics(run_dir))
         yield row
@@ -121,7 +129,7 @@ def _drive(smoke: Smoke, routes: int, max_route_m: float, max_steps: int, worker
     row = smoke.run("drive", "finetuned", [
         "arl-drive", "agent=affordances", "affordances=model", f"model_ckpt={smoke.runs / 'probe_finetune'}",
         "town=town02", "traffic=regular", "weather=new", f"routes={routes}", f"max_route_m={max_route_m}",
-        f"max_steps={max_steps}", f"workers={workers}", f"out_dir={run_dir}", "progress=false"])
+        f"max_steps={max_steps}", f"workers={workers}", f"out_dir={run_dir}", "progress=false"], fresh=run_dir)
     if row["ok"]:
         r = json.loads((run_dir / "results.json").read_text())
         row.update({k: r[k] for k in ("episodes", "success_rate", "route_completion", "timeouts", "collisions")},
@@ -142,7 +150,7 @@ def run(work: str, scale: str = "paper", stages=STAGES, episodes: int = 64, fram
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     parts = {"collect": lambda: _collect(smoke, episodes, frames, test_episodes, test_frames,
                                          collect_workers or max(1, cpus - 2)),
-             "pretrain": lambda: _pretrain(smoke, steps),
+             "train": lambda: _train(smoke, steps),
              "probe": lambda: _probe(smoke, labelled_fraction, linear_steps, finetune_steps),
              "drive": lambda: _drive(smoke, routes, max_route_m, max_steps, drive_workers)}
     for stage in STAGES:

@@ -41,7 +41,7 @@ def _rows(bc_rate: float, bare_rate: float, loader_rate: float, drive_ok: bool =
          "repeats": 3, "batch_size": 120, "cameras": 3, "pin_memory": True, "cpus": 16},
         {**stage, "stage": "collect", "step": "paper_t1_50h", "frames": 16000, "episodes": 64, "shards": 64,
          "frames_per_s": 700.0},
-        {**stage, "stage": "pretrain", "step": "bc", "steps": 300, "batch_size": 120, "encoder": "resnet34",
+        {**stage, "stage": "train", "step": "bc", "steps": 300, "batch_size": 120, "encoder": "resnet34",
          "trainer": "gpu", "images_per_s_with_start": 2000.0},
         {**stage, "stage": "probe", "step": "linear", "metrics": {"red_light": 0.5, "relative_angle": 3.0}},
         {**stage, "stage": "drive", "step": "finetuned", "episodes": 2, "success_rate": 0.0, "route_completion": 12.0}
@@ -97,7 +97,7 @@ def test_gpu_check_cpu_mode_runs_every_part(tmp_path):
                      ("bc", "32-true", "workers"), ("bc", "bf16-mixed", "device")}
     assert all(r["images_per_s"] > 0 and r["bare_images_per_s"] > 0 for r in rows if r["name"] == "train_arl")
     stages = [(r["stage"], r["step"]) for r in rows if r["name"] == "pipeline" and r["ok"]]
-    assert stages == [("collect", "paper_t1_50h"), ("collect", "paper_t2_test_1h"), ("pretrain", "bc"),
+    assert stages == [("collect", "paper_t1_50h"), ("collect", "paper_t2_test_1h"), ("train", "bc"),
                       ("probe", "subset"), ("probe", "linear"), ("probe", "finetune"), ("drive", "finetuned")]
     md = (out / "gpu.md").read_text()
     assert "CPU mode at toy sizes" in md and "## Verdict" in md and "ran end to end" in md
