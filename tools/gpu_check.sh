@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The GPU check: one NVIDIA GPU, ~16 cores, 8 minutes. Prints the device; measures
 # ResNet34 BC and inverse pre-training through arl-train with the real shard loader
-# (bf16 and fp32, torch.compile on and off, JPEG decoding in the workers or on the GPU)
-# against the bare step of the same model; the loader's images/s with 4, 8 and 16
+# (bf16 and fp32; BC also with torch.compile, and with JPEG decoded on the GPU) against
+# the bare step of the same model; the loader's images/s with 4, 8 and 16
 # workers; and runs the paper-scale pipeline on a small paper_*-configured set
 # (collect, pre-train, probe, drive 2 routes). Writes OUT/gpu_check.jsonl (every
 # figure, one JSON object per line) and OUT/gpu.md (the summary: docs/results/gpu.md).
 #
-#   tools/gpu_check.sh [--out DIR] [--work DIR] [--budget SECONDS] [--cpu]
+#   tools/gpu_check.sh [--out DIR (runs/gpu_check/DATE)] [--work DIR (OUT/work)] [--budget S] [--cpu]
 #
 # --cpu (or ARL_GPU_CHECK_CPU=1): every part at toy sizes on the CPU, to test the check
 # itself without a GPU (a few minutes on 2 cores; its numbers mean nothing for a GPU).
@@ -26,7 +26,7 @@ while [ $# -gt 0 ]; do
         --out) OUT="$2"; shift ;;
         --work) WORK="$2"; shift ;;
         --budget) BUDGET="$2"; shift ;;
-        -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *) echo "error: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
     shift
@@ -52,7 +52,7 @@ if [ "$CPU_MODE" = "1" ]; then
     COLLECT=(--episodes 6 --frames 60 --test-episodes 2 --test-frames 60 --collect-workers 2)
     LOADER=(--workers 1 2 --batch-size 16 --repeats 2)
     TRAIN=(--encoders tiny --batch-size 16 --workers 1 --warmup 3 --steps 12 --repeats 3 --device cpu)
-    BF16_CASES=(--objectives bc inverse --compile false)
+    COMPILE=(false)
     FP32_CASES=(--objectives bc)
     SMOKE=(--trainer cpu --encoders tiny --batch-size 8 --loader-workers 1 --steps 10 --linear-steps 200
            --finetune-steps 5 --labelled-fraction 0.5 --max-steps 100 --max-route-m 100)
@@ -61,10 +61,11 @@ else
     COLLECT=(--episodes 64 --frames 250 --test-episodes 8 --test-frames 150)
     LOADER=(--workers 4 8 16 --batch-size 120 --repeats 3)
     TRAIN=(--encoders resnet34 --batch-size 120 --warmup 30 --steps 150 --repeats 3)
-    BF16_CASES=(--objectives bc inverse --compile false true)
+    COMPILE=(false true)
     FP32_CASES=(--objectives bc inverse)
     SMOKE=(--steps 300 --linear-steps 2000 --finetune-steps 200 --max-steps 600 --max-route-m 150)
-    LIMITS=(device:25 collect:70 loader:60 train_bf16:150 train_fp32:45 train_decode:30 smoke:100)
+    # seconds; estimates for an H100 and 16 cores (torch.compile of ResNet34 about a minute)
+    LIMITS=(device:20 collect:65 loader:70 train_bf16:145 train_fp32:45 train_decode:35 smoke:100)
 fi
 DATA="$WORK/data/paper_t1_50h"
 DEFAULT_BUDGET=0
@@ -77,11 +78,20 @@ part_device() {
     if [ "$CPU_MODE" != "1" ]; then nvidia-smi >&2 || echo "warning: nvidia-smi failed" >&2; fi
 }
 part_collect() { "$ARL" bench pipeline --work "$WORK" --stages collect "${COLLECT[@]}"; }
+# a part with several commands runs them all and fails if one did
 part_loader() {
-    "$ARL" bench loader --data "$DATA" "${LOADER[@]}" --modes frames --decode workers device &&
-    "$ARL" bench loader --data "$DATA" "${LOADER[@]}" --modes pairs --decode workers
+    local rc=0
+    "$ARL" bench loader --data "$DATA" "${LOADER[@]}" --modes frames --decode workers device || rc=$?
+    "$ARL" bench loader --data "$DATA" "${LOADER[@]}" --modes pairs --decode workers || rc=$?
+    return $rc
 }
-part_train_bf16() { "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision bf16-mixed "${BF16_CASES[@]}" --out "$WORK/train"; }
+part_train_bf16() {  # BC with and without torch.compile, then the inverse model
+    local rc=0
+    "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision bf16-mixed --objectives bc --compile "${COMPILE[@]}" \
+        --out "$WORK/train" || rc=$?
+    "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision bf16-mixed --objectives inverse --out "$WORK/train" || rc=$?
+    return $rc
+}
 part_train_fp32() { "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision 32-true "${FP32_CASES[@]}" --out "$WORK/train"; }
 part_train_decode() { "$ARL" bench train --data "$DATA" "${TRAIN[@]}" --precision bf16-mixed --objectives bc --decode device --out "$WORK/train"; }
 part_smoke() { "$ARL" bench pipeline --work "$WORK" --stages train probe drive "${SMOKE[@]}"; }
@@ -107,7 +117,7 @@ for s in "${LIMITS[@]}"; do
     else
         t0=$(date +%s)
         # a function in a child bash, so that timeout stops it with everything it started
-        timeout -k 15 "$limit" bash -c "$(declare -p ARL CPU_MODE WORK DATA COLLECT LOADER TRAIN BF16_CASES FP32_CASES SMOKE); $(declare -f "part_$name"); part_$name" \
+        timeout -k 15 "$limit" bash -c "$(declare -p ARL CPU_MODE WORK DATA COLLECT LOADER TRAIN COMPILE FP32_CASES SMOKE); $(declare -f "part_$name"); part_$name" \
             >> "$JSONL" 2> "$OUT/logs/$name.log" &
         PART_PID=$!
         wait "$PART_PID"

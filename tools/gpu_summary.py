@@ -41,8 +41,17 @@ def _pct(x) -> str:
     return "–" if x is None else f"{x:+.1%}"
 
 
-def _by(rows, name):
+def _all(rows, name):
     return [r for r in rows if r.get("name") == name]
+
+
+def _by(rows, name):
+    """The rows of one measurement that succeeded."""
+    return [r for r in _all(rows, name) if r.get("ok", True)]
+
+
+def _failures(rows, name, what) -> list[str]:
+    return [f"- FAILED: {what(r)}: {r['error']}" for r in _all(rows, name) if r.get("ok") is False]
 
 
 def _best(rows, **match):
@@ -61,6 +70,7 @@ def _training(rows, lines):
     train = _by(rows, "train_arl")
     if not _section(lines, "Training through arl-train (real shard loader) against the bare step", train,
                     "No training measurement finished (see Parts)."):
+        lines += _failures(rows, "train_arl", lambda r: f"{r['objective']} {r['precision']} compile={r['compile']}")
         return
     first = train[0]
     lines += [f"{first['encoder']} at 88x200, batch {first['batch_size']}, {first['cameras']} cameras, "
@@ -75,6 +85,9 @@ def _training(rows, lines):
         lines.append(f"| {r['objective']} | {r['precision']} | {r['compile']} | {r['decode']} | {_n(r['images_per_s'])} "
                      f"| {_n(r['bare_images_per_s'])} | {_pct(r['framework_overhead'])} | {_n(r['wait_ms'], 1)} "
                      f"| {_n(r['checkpoint_s'], 2)} |")
+    failed = _failures(rows, "train_arl", lambda r: f"{r['objective']} {r['precision']} compile={r['compile']} "
+                                                   f"decode={r['decode']}")
+    lines += ["", *failed] if failed else []
     lines.append("")
 
 
@@ -96,6 +109,9 @@ def _loader(rows, lines):
         bare = target["bare_images_per_s"] if target else None
         feeds = "–" if bare is None else ("yes" if r["images_per_s"] >= bare else f"no ({r['images_per_s'] / bare:.0%})")
         lines.append(f"| {r['mode']} | {r['decode']} | {r['workers']} | {_n(r['images_per_s'])} | {_n(bare)} | {feeds} |")
+    failed = (_failures(rows, "loader_workers", lambda r: f"{r['mode']} decode={r['decode']} {r['workers']} workers")
+              + _failures(rows, "loader_device_decode", lambda r: f"decoding alone on {r['device']}"))
+    lines += ["", *failed] if failed else []
     for r in _by(rows, "loader_device_decode"):
         lines += ["", f"Decoding alone on {r['device']} (`data.decode=device`, batches of {r['batch_size']}): "
                       f"{_n(r['images_per_s'])} images/s; pixels against the workers' decoder: "
@@ -105,7 +121,7 @@ def _loader(rows, lines):
 
 
 def _pipeline(rows, lines):
-    stages = _by(rows, "pipeline")
+    stages = _all(rows, "pipeline")
     if not _section(lines, "Paper-scale smoke pipeline", stages, "The pipeline did not run (see Parts)."):
         return
     lines += [f"`arl bench pipeline --scale {stages[0]['scale']}`: the scale's encoder, trainer, batch, cameras and "
@@ -156,7 +172,7 @@ def verdict(rows) -> list[str]:
         out.append(f"- The loader's best for frames: {_n(best['images_per_s'])} images/s ({best['workers']} workers, "
                    f"decode={best['decode']}) against {_n(bc['bare_images_per_s'])} the bare bf16 step trains: "
                    f"{'it feeds the GPU' if feeds else 'it does NOT feed the GPU'}.")
-    stages = _by(rows, "pipeline")
+    stages = _all(rows, "pipeline")
     if stages:
         failed = [r for r in stages if not r["ok"]]
         done = {r["stage"] for r in stages if r["ok"]}

@@ -34,3 +34,9 @@ def run_logged(args: list[str], log: Path, timeout: float | None = None) -> floa
         tail = [line for line in log.read_text().strip().splitlines() if line.strip()][-1:] or ["(no output)"]
         raise CommandFailed(f"{args[0]} failed ({proc.returncode}): {tail[0].strip()}  [log: {log}]")
     return time.perf_counter() - t0
+
+
+def failure(exc: BaseException) -> str:
+    """One line for a benchmark row that failed: the exception's kind and last line."""
+    lines = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {lines[-1] if lines else ''}".strip()

@@ -22,6 +22,7 @@ import numpy as np
 import simplejpeg
 import torch
 
+from arl.bench.commands import failure
 from arl.bench.timing import interleaved, summary
 from arl.data import tar
 from arl.data.format import read_manifest
@@ -98,36 +99,57 @@ def with_workers(data: str, workers=(4, 8, 16), batch_size: int = 120, cameras=(
                  modes=("frames", "pairs"), decodes=("workers",), windows: int = 3, offset: int = 5):
     """The training loader (persistent workers, pinned memory on a GPU) as arl-train
     builds it, images/s with each number of workers; with ``decode=device`` the batches
-    are decoded on the device in the main process as arl-train does."""
-    from arl.data.datamodule import ShardDataModule
-
+    are decoded on the device in the main process as arl-train does. A measurement that
+    fails is a row with ``ok: false`` and its error."""
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
     for mode, decode, w in itertools.product(modes, decodes, workers):
-        dm = ShardDataModule(data, batch_size=batch_size, num_workers=w, pairs=mode == "pairs", offset=offset,
-                             cameras=tuple(cameras), decode=decode)
-        dm.setup()
-        loader = dm.train_dataloader()
-        per_window = max(10, 2 * w)
+        row = {"name": "loader_workers", "mode": mode, "decode": decode, "workers": w, "batch_size": batch_size,
+               "cameras": len(cameras), "device": str(device), "cpus": _cpus()}
         print(f"loader: {mode}, decode {decode}, {w} workers ...", file=sys.stderr, flush=True)
-        batches = _endless(loader)
+        try:
+            row.update(ok=True, **_loader_rates(data, w, batch_size, cameras, mode, decode, windows, offset, device))
+        except Exception as exc:  # noqa: BLE001  one measurement's failure is its row; the others still run
+            row.update(ok=False, error=failure(exc))
+        print(f"loader: {mode}, decode {decode}, {w} workers: "
+              + (f"{row['images_per_s']:,.0f} images/s" if row["ok"] else f"FAILED {row['error']}"),
+              file=sys.stderr, flush=True)
+        yield row
+
+
+def _loader_rates(data, w, batch_size, cameras, mode, decode, windows, offset, device) -> dict:
+    from arl.data.datamodule import ShardDataModule
+
+    dm = ShardDataModule(data, batch_size=batch_size, num_workers=w, pairs=mode == "pairs", offset=offset,
+                         cameras=tuple(cameras), decode=decode)
+    dm.setup()
+    loader = dm.train_dataloader()
+    per_window = max(20, 4 * w)
+    batches = _endless(loader)
+    try:
         rates = _window_rates(batches, device, decode, warmup=5 * w + 5, windows=windows, per_window=per_window)
+    finally:
         batches.close()
         loader.close()  # the next measurement gets the cores to itself
-        rate = statistics.median(rates)
-        print(f"loader: {mode}, decode {decode}, {w} workers: {rate:,.0f} images/s", file=sys.stderr, flush=True)
-        yield {"name": "loader_workers", "mode": mode, "decode": decode, "workers": w,
-               "images_per_s": rate, **summary(rates), "batch_size": batch_size,
-               "cameras": len(cameras), "epoch_batches": len(loader), "batches_per_window": per_window,
-               "pin_memory": dm.pin_memory, "device": str(device), "cpus": _cpus()}
+    return {"images_per_s": statistics.median(rates), **summary(rates), "epoch_batches": len(loader),
+            "batches_per_window": per_window, "pin_memory": dm.pin_memory}
 
 
 def device_decode(data: str, batch_size: int = 120, repeats: int = 5):
     """decode_batch alone on packed batches of the dataset's JPEGs, and how its pixels
     compare with the workers' decoder (simplejpeg) on the same images."""
+    device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    row = {"name": "loader_device_decode", "device": str(device), "batch_size": batch_size}
+    try:
+        row.update(ok=True, **_device_decode_rates(data, batch_size, repeats, device))
+    except Exception as exc:  # noqa: BLE001  reported as the row's error
+        row.update(ok=False, error=failure(exc))
+    yield row
+
+
+def _device_decode_rates(data: str, batch_size: int, repeats: int, device: torch.device) -> dict:
     from arl.bench.steps import synchronize
     from arl.data.jpeg import decode_batch, pack
 
-    device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
     urls, _ = shard_urls(Path(data), read_manifest(data))
     jpegs = [bytes(p) for u in urls[:8] for n, p in tar.members(tar.read_shard_bytes(u)) if n.endswith(".jpg")]
     batches = [{**pack(jpegs[i:i + batch_size]), "key": [""] * batch_size}
@@ -144,10 +166,9 @@ def device_decode(data: str, batch_size: int = 120, repeats: int = 5):
     got = decode_batch(batches[0], device)["image"].permute(0, 2, 3, 1).cpu().numpy().astype(np.int16)
     ref = np.stack([simplejpeg.decode_jpeg(b) for b in jpegs[:batch_size]]).astype(np.int16)
     diff = np.abs(got - ref)
-    yield {"name": "loader_device_decode", "device": str(device), "images_per_s": statistics.median(rates),
-           **summary(rates), "batch_size": batch_size, "images": len(batches) * batch_size,
-           "max_abs_diff": int(diff.max()), "mean_abs_diff": float(diff.mean()),
-           "identical_fraction": float((diff == 0).mean())}
+    return {"images_per_s": statistics.median(rates), **summary(rates), "images": len(batches) * batch_size,
+            "max_abs_diff": int(diff.max()), "mean_abs_diff": float(diff.mean()),
+            "identical_fraction": float((diff == 0).mean())}
 
 
 def _cpus() -> int:

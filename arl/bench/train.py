@@ -31,7 +31,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import open_dict
 
-from arl.bench.commands import run_logged
+from arl.bench.commands import failure, run_logged
 from arl.bench.steps import StepWindows, Windows, images_in
 from arl.config import build_plugin, conf_dir
 from arl.data.format import IMAGE_SIZE
@@ -182,34 +182,45 @@ def through_arl_train(data: str, encoder: str = "resnet34", objectives=("bc",), 
                       decodes=("workers",), batch_size: int = 120, workers: str = "auto",
                       cameras=("central", "left", "right"), device: str | None = None, warmup: int = 20,
                       windows: int = 3, steps_per_window: int = 50, out: str | None = None):
-    """Per case: arl-train with the shard loader, then the bare step of the same model."""
+    """Per case: arl-train with the shard loader, then the bare step of the same model.
+    A case that fails (a compiler missing for torch.compile, say) is a row with ``ok:
+    false`` and its error, and the next case runs."""
     device = device or ("cuda" if torch.cuda.is_available() else "cpu")
     trainer = "gpu" if device == "cuda" else "cpu"
     precisions = precisions or (["bf16-mixed"] if device == "cuda" else ["32-true"])
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(out or tmp)
         for objective, precision, compile_, decode in itertools.product(objectives, precisions, compiles, decodes):
-            name = f"{objective}_{precision}_compile-{compile_}_{decode}"
-            overrides = _case_overrides(encoder, objective, precision, compile_, trainer, batch_size)
-            data_overrides = [f"data.num_workers={workers}", f"data.cameras=[{','.join(cameras)}]",
-                              f"data.decode={decode}"]
-            print(f"train: {name}: arl-train ...", file=sys.stderr, flush=True)
-            win = dict(warmup=warmup, windows=windows, steps_per_window=steps_per_window)
-            run = arl_train_run(data, overrides + data_overrides, Windows(**win), root / name)
-            print(f"train: {name}: bare step ...", file=sys.stderr, flush=True)
-            cfg = _compose(overrides, str(root / f"{name}_bare"))
-            L.seed_everything(0, verbose=False)
-            bare = bare_rates(cfg, torch.device(device), Windows(**win), batch_size)
-            arl, bare_median = statistics.median(run["images_per_s"]), statistics.median(bare)
-            row = {"name": "train_arl", "encoder": encoder, "objective": objective, "precision": precision,
-                   "compile": compile_, "decode": decode, "device": device, "batch_size": batch_size,
-                   "images_per_step": run["images_per_step"], "workers": workers, "cameras": len(cameras),
-                   "images_per_s": arl, "min": min(run["images_per_s"]), "max": max(run["images_per_s"]),
-                   "bare_images_per_s": bare_median, "vs_bare": arl / bare_median,
-                   "framework_overhead": bare_median / arl - 1, "wait_ms": run["wait_ms"],
-                   "checkpoint_s": run["checkpoint_s"], "arl_train_seconds": run["seconds"],
-                   "windows": windows, "steps_per_window": steps_per_window, "warmup": warmup,
-                   "command": run["command"]}
-            print(f"train: {name}: {arl:,.0f} images/s, bare {bare_median:,.0f} "
-                  f"(overhead {row['framework_overhead']:+.1%})", file=sys.stderr, flush=True)
+            case = {"name": "train_arl", "encoder": encoder, "objective": objective, "precision": precision,
+                    "compile": compile_, "decode": decode, "device": device, "batch_size": batch_size,
+                    "workers": workers, "cameras": len(cameras), "windows": windows,
+                    "steps_per_window": steps_per_window, "warmup": warmup}
+            try:
+                row = {**case, "ok": True, **_case(data, case, trainer, cameras, root)}
+            except Exception as exc:  # noqa: BLE001  one case's failure is its row; the others still run
+                row = {**case, "ok": False, "error": failure(exc)}
+                print(f"train: {objective} {precision} compile={compile_} {decode}: FAILED {row['error']}",
+                      file=sys.stderr, flush=True)
             yield row
+
+
+def _case(data: str, case: dict, trainer: str, cameras, root: Path) -> dict:
+    name = f"{case['objective']}_{case['precision']}_compile-{case['compile']}_{case['decode']}"
+    overrides = _case_overrides(case["encoder"], case["objective"], case["precision"], case["compile"], trainer,
+                                case["batch_size"])
+    data_overrides = [f"data.num_workers={case['workers']}", f"data.cameras=[{','.join(cameras)}]",
+                      f"data.decode={case['decode']}"]
+    win = dict(warmup=case["warmup"], windows=case["windows"], steps_per_window=case["steps_per_window"])
+    print(f"train: {name}: arl-train ...", file=sys.stderr, flush=True)
+    run = arl_train_run(data, overrides + data_overrides, Windows(**win), root / name)
+    print(f"train: {name}: bare step ...", file=sys.stderr, flush=True)
+    cfg = _compose(overrides, str(root / f"{name}_bare"))
+    L.seed_everything(0, verbose=False)
+    bare = statistics.median(bare_rates(cfg, torch.device(case["device"]), Windows(**win), case["batch_size"]))
+    arl = statistics.median(run["images_per_s"])
+    print(f"train: {name}: {arl:,.0f} images/s, bare {bare:,.0f} (overhead {bare / arl - 1:+.1%})",
+          file=sys.stderr, flush=True)
+    return {"images_per_step": run["images_per_step"], "images_per_s": arl, "min": min(run["images_per_s"]),
+            "max": max(run["images_per_s"]), "bare_images_per_s": bare, "vs_bare": arl / bare,
+            "framework_overhead": bare / arl - 1, "wait_ms": run["wait_ms"], "checkpoint_s": run["checkpoint_s"],
+            "arl_train_seconds": run["seconds"], "command": run["command"]}

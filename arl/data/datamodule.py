@@ -129,6 +129,7 @@ class ShardDataModule(L.LightningDataModule):
         self.spec = StreamSpec(pairs=pairs, offset=offset, cameras=tuple(cameras),
                                shuffle_buffer=shuffle_buffer, on_error=on_error, decode=check_decode(decode))
         self.manifest: dict | None = None
+        self._loader: EpochLoader | None = None
 
     @property
     def num_workers(self) -> int:
@@ -171,7 +172,13 @@ class ShardDataModule(L.LightningDataModule):
         self.manifest = read_manifest(self.train_dir)
 
     def train_dataloader(self):
-        return EpochLoader(self.stream(self.train_dir, shuffle=True), self.num_workers, self.pin_memory)
+        self._loader = EpochLoader(self.stream(self.train_dir, shuffle=True), self.num_workers, self.pin_memory)
+        return self._loader
+
+    def teardown(self, stage: str) -> None:
+        """After fitting, the persistent workers go (arl-probe goes on to predict in-process)."""
+        if self._loader is not None:
+            self._loader.close()
 
     def on_before_batch_transfer(self, batch, dataloader_idx: int):
         """``decode=device``: the JPEG bytes become pixels on the training device (while

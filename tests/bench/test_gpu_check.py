@@ -60,7 +60,11 @@ def test_verdict_when_the_goals_are_met(summary):
 
 
 def test_verdict_when_they_are_not(summary):
-    text = summary.summarize(_rows(bc_rate=12_000, bare_rate=18_000, loader_rate=12_000, drive_ok=False))
+    rows = _rows(bc_rate=12_000, bare_rate=18_000, loader_rate=12_000, drive_ok=False)
+    rows.append({"name": "train_arl", "objective": "bc", "precision": "bf16-mixed", "compile": "true",
+                 "decode": "workers", "ok": False, "error": "CommandFailed: arl-train failed (1): no C compiler"})
+    text = summary.summarize(rows)
+    assert "- FAILED: bc bf16-mixed compile=true decode=workers: CommandFailed: arl-train failed (1): no C compiler" in text
     assert "goal 20,000: NOT met" in text and "+50.0%; within 5 %: NO" in text
     assert "it does NOT feed the GPU" in text and "| no (67%) |" in text
     assert "did NOT finish (drive finetuned: arl-drive failed (1): boom)" in text

@@ -148,15 +148,16 @@ def test_persistent_workers_see_each_epoch(frames_data):
         dm.setup()
         it = dm.train_dataloader()
         it.load_state_dict({"epoch": epoch})
-        return it
+        return dm, it
 
-    persistent = loader()
+    dm, persistent = loader()
     epochs = [[k for b in persistent for k in b["key"]] for _ in range(3)]
     assert persistent._loader is not None and persistent._loader.persistent_workers
-    persistent.close()
+    dm.teardown("fit")  # the workers go when fitting ends
+    assert persistent._loader is None
     assert epochs[0] != epochs[1] != epochs[2] and sorted(epochs[0]) == sorted(epochs[2])
     for e in (1, 2):
-        assert [k for b in loader(e) for k in b["key"]] == epochs[e]
+        assert [k for b in loader(e)[1] for k in b["key"]] == epochs[e]
 
 
 def test_auto_loader_settings(frames_data, monkeypatch):
