@@ -70,8 +70,13 @@ def test_lateral_cameras_correct_steer_and_angle(three_camera_data):
     assert 0 < corr <= 0.3
     assert math.isclose(left["action"][0], max(-1, min(1, central["action"][0] + corr)), abs_tol=1e-6)
     assert math.isclose(right["action"][0], max(-1, min(1, central["action"][0] - corr)), abs_tol=1e-6)
-    assert math.isclose(left["relative_angle"], central["relative_angle"] - math.radians(30), abs_tol=1e-6)
-    assert math.isclose(right["relative_angle"], central["relative_angle"] + math.radians(30), abs_tol=1e-6)
+    # a camera yawed right sees the route point further left: psi drops by its yaw
+    assert math.isclose(left["relative_angle"], central["relative_angle"] + math.radians(30), abs_tol=1e-6)
+    assert math.isclose(right["relative_angle"], central["relative_angle"] - math.radians(30), abs_tol=1e-6)
+    assert right["meta"]["affordances"]["relative_angle"] == right["relative_angle"]
+    assert math.isclose(right["meta"]["labels"]["lane_angle"],
+                        central["meta"]["labels"]["lane_angle"] - math.radians(30), abs_tol=1e-6)
+    assert central["meta"]["labels"]["lane_angle"] == central["meta"]["affordances"]["relative_angle"]
     assert not torch.equal(torch.as_tensor(left["image"]), torch.as_tensor(central["image"]))
 
 
@@ -246,6 +251,7 @@ def test_writer_is_deterministic(tmp_path):
     assert names[:2] == ["e000000_f000000.central.jpg", "e000000_f000000.meta.json"]
     meta = json.loads(tarfile.open(tmp_path / "a.tar").extractfile(names[1]).read())
     assert meta["affordances"].keys() == {"pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"}
+    assert isinstance(meta["labels"], dict)
 
 
 def test_unwritable_folder_leaves_no_partial_shard(tmp_path):

@@ -15,6 +15,7 @@ from sklearn.metrics import f1_score
 
 from arl.config import ConfigError, build_plugin, conf_dir
 from arl.data.format import DatasetError
+from arl.data.format import regime
 from arl.probe.affordance import BinaryAffordance, angle_mae_split, f1_positive
 from arl.probe.fit import fit_linear
 from arl.probe.model import AffordanceModel, affordances_by_name
@@ -46,10 +47,20 @@ def test_angle_mae_split_by_ground_truth():
     t, p = rng.normal(0, 0.2, 500), rng.normal(0, 0.2, 500)
     got = angle_mae_split(torch.tensor(t), torch.tensor(p))
     err = np.degrees(np.abs(p - t))
-    assert math.isclose(got["left"], err[t > 0.1].mean(), rel_tol=1e-9)  # arl's psi is > 0 in a left bend
+    assert math.isclose(got["left"], err[t < -0.1].mean(), rel_tol=1e-9)  # the paper's rule, verbatim
     assert math.isclose(got["straight"], err[np.abs(t) <= 0.1].mean(), rel_tol=1e-9)
-    assert math.isclose(got["right"], err[t < -0.1].mean(), rel_tol=1e-9)
+    assert math.isclose(got["right"], err[t > 0.1].mean(), rel_tol=1e-9)
     assert math.isclose(got["all"], err.mean(), rel_tol=1e-9)
+
+
+def test_angle_mae_split_on_constructed_values():
+    """One frame per regime and its boundaries: -0.1 and 0.1 themselves are straight."""
+    t = torch.tensor([-0.3, -0.1, 0.0, 0.1, 0.2], dtype=torch.float64)
+    p = t + torch.tensor([1.0, 2.0, 3.0, 4.0, 5.0]) * math.pi / 180
+    got = angle_mae_split(t, p)
+    assert got["left"] == pytest.approx(1.0) and got["right"] == pytest.approx(5.0)
+    assert got["straight"] == pytest.approx(3.0) and got["all"] == pytest.approx(3.0)
+    assert [regime(float(v)) for v in t] == ["left", "straight", "straight", "straight", "right"]
 
 
 def test_class_weights_from_label_frequency():

@@ -4,8 +4,9 @@ Data collected with the original CARLA tooling (one folder per episode, a measur
 JSON and three PNGs per frame) becomes a contract dataset folder, so that the paper's
 own recordings can be compared with ours by the same training and probing code.
 800x600 camera images get the original's crop (rows 65..460) and are resized to 88x200.
-The relative angle is negated: the original's is negative when the road bends left,
-arl's positive (see arl.sim.labels.relative_angle); steering has the same sign in both.
+The relative angle and the steering keep their sign: arl's psi is the original's (the
+angle to the route point ahead, > 0 when it lies right of the nose; arl.sim.scene).
+The measurements' other keys go to ``labels`` as they are, so a plugin can learn them.
 """
 
 from __future__ import annotations
@@ -78,8 +79,8 @@ def frame_meta(path: Path, episode: int, frame: int, fps: float, scene: dict) ->
             "affordances": {"pedestrian_hazard": int(bool(m["is_pedestrian_hazard"])),
                             "vehicle_hazard": int(bool(m["is_vehicle_hazard"])),
                             "red_light": int(bool(m["is_red_tl_hazard"])),
-                            "relative_angle": -values["relative_angle"]},
-            "collision": False}
+                            "relative_angle": values["relative_angle"]},
+            "collision": False, "labels": {k: v for k, v in m.items() if k not in MEASUREMENT_KEYS}}
 
 
 def episode_folders(src: Path) -> list[tuple[int, Path]]:

@@ -146,16 +146,24 @@ def pair_frames(frames: Iterator[dict], offset: int) -> Iterator[tuple[dict, dic
 
 
 def view(fr: dict, cam: str) -> dict:
-    """The frame as seen from ``cam``: lateral views shift psi and correct the steering."""
+    """The frame as seen from ``cam``. A camera yawed right (yaw > 0) sees the route point
+    ahead, and the lane direction, further left: the angles the car sees (> 0 to the
+    right, arl.sim.scene) drop by its yaw, and the steering gets the original's
+    correction back towards the route, with the same sign."""
     steer, throttle, brake = fr["action"]
     yaw = CAMERA_YAW_DEG[cam]
     psi = float(fr["affordances"]["relative_angle"])
+    meta = fr["meta"]
     if yaw:
+        shift = math.radians(yaw)
         steer = max(-1.0, min(1.0, steer - math.copysign(steer_correction(fr["speed"], abs(yaw)), yaw)))
-        psi += math.radians(yaw)
+        psi -= shift
+        meta = {**meta, "affordances": {**fr["affordances"], "relative_angle": psi}}
+        lane_angle = meta["labels"].get("lane_angle")
+        if lane_angle is not None:
+            meta["labels"] = {**meta["labels"], "lane_angle": lane_angle - shift}
     return {"key": fr["key"], "url": fr["url"], "image": fr["images"][cam], "speed": fr["speed"],
-            "command": fr["command"], "action": (steer, throttle, brake), "relative_angle": psi,
-            "meta": fr["meta"] if not yaw else {**fr["meta"], "affordances": {**fr["affordances"], "relative_angle": psi}}}
+            "command": fr["command"], "action": (steer, throttle, brake), "relative_angle": psi, "meta": meta}
 
 
 class ShardStream(torch.utils.data.IterableDataset):

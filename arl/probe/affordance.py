@@ -12,6 +12,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from arl.data.format import REGIME_SPLIT_RAD
 from arl.nn.encoder import mlp
 
 
@@ -83,7 +84,8 @@ class AngleAffordance(Affordance):
     kind = "regression"
     outputs = 1
 
-    def __init__(self, name, key=None, loss_weight: float = 2.0, split_rad: float = 0.1, description: str = ""):
+    def __init__(self, name, key=None, loss_weight: float = 2.0, split_rad: float = REGIME_SPLIT_RAD,
+                 description: str = ""):
         super().__init__(name, key, loss_weight, description)
         self.split_rad = split_rad
 
@@ -107,17 +109,12 @@ def f1_positive(target: torch.Tensor, prediction: torch.Tensor) -> float | None:
     return float(binary_f1_score(prediction.long(), target.long(), zero_division=0))
 
 
-def angle_mae_split(target: torch.Tensor, prediction: torch.Tensor, split_rad: float = 0.1) -> dict:
-    """MAE in degrees overall and by the ground truth: left turns psi > split, right
-    turns psi < -split, straight between.
-
-    The paper's rule reads "left if psi < -0.1 rad": in the original CARLA code psi is
-    negative when the road bends left. arl's psi has the other sign (> 0 when the nose
-    points right of the lane, as it does in a left bend; imported CARLA data is negated
-    to match), so the same regimes are psi > 0.1 for left and psi < -0.1 for right.
-    """
+def angle_mae_split(target: torch.Tensor, prediction: torch.Tensor, split_rad: float = REGIME_SPLIT_RAD) -> dict:
+    """MAE in degrees overall and by the ground truth's regime, as the paper splits it:
+    left psi < -split, right psi > split, straight between (psi > 0 when the route ahead
+    lies right of the nose, arl.sim.scene; arl.data.format.regime says the same)."""
     err = (prediction.double() - target.double()).abs() * (180.0 / math.pi)
-    parts = {"left": target > split_rad, "straight": target.abs() <= split_rad, "right": target < -split_rad}
+    parts = {"left": target < -split_rad, "straight": target.abs() <= split_rad, "right": target > split_rad}
     out = {name: (float(err[m].mean()) if m.any() else float("nan")) for name, m in parts.items()}
     out["all"] = float(err.mean()) if len(err) else float("nan")
     return out

@@ -146,12 +146,15 @@ class Expert:
     its path. It returns the contract action, like any other agent."""
 
     def __init__(self, target_speed: float = TARGET_SPEED, turn_speed: float = 4.5, decel: float = 2.5,
-                 wander_m: float = 0.35, wander_tau_s: float = 3.0, dt: float = 0.05):
+                 wander_m: float = 0.15, wander_tau_s: float = 3.0, dt: float = 0.05):
         self.target_speed, self.turn_speed, self.decel = target_speed, turn_speed, decel
         # The expert aims at a point that drifts slowly across its lane (an Ornstein-Uhlenbeck
-        # offset, std ``wander_m``), as a human or CARLA's autopilot does: a perfectly
-        # centred car would have psi = 0 on every straight, leaving nothing to learn
-        # about the heading there. Its recorded action is the one it executes.
+        # offset, std ``wander_m``, at most twice that), as a human or CARLA's autopilot
+        # does: a perfectly centred car would have psi = 0 on every straight, leaving
+        # nothing to learn there. Small enough that psi on a straight (about
+        # atan(offset / 5 m)) stays inside the straight regime (|psi| <= 0.1 rad), so the
+        # left and right regimes hold bends and turns only. Its recorded action is the
+        # one it executes.
         self.wander_m, self.wander_tau_s, self.dt = wander_m, wander_tau_s, dt
         self.offset, self.rng = 0.0, np.random.default_rng(0)
 

@@ -28,7 +28,9 @@ class TownEnv(gym.Env):
     ``sensor_params[name]``. An episode ends on a collision (``terminate_on_collision``),
     on reaching the goal, or when the ego is more than ``max_route_distance_m`` off its
     route; it is truncated after ``timeout_s_per_m`` seconds per metre of route (or
-    ``max_steps``).
+    ``max_steps``). Other keywords go to :class:`arl.sim.world.World` (``lookahead_m``:
+    how far ahead lies the route point that psi aims at). ``info["affordances"]`` holds
+    the four affordances, ``info["labels"]`` them and every other label of the world.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}

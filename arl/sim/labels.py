@@ -1,9 +1,13 @@
-"""Ground-truth affordances and collisions, computed exactly as the reference defines them.
+"""Ground-truth labels and collisions, computed exactly as the reference defines them.
 
 The functions are pure (arrays in, numbers out) so that each definition can be tested
 on a hand-built scene, independently of traffic. Distances are between object centres,
 as in the original CARLA code; "ahead within N deg" is the angle between the ego's
-heading and the direction to the object.
+heading and the direction to the object. Frames and signs: arl.sim.scene.
+
+Each hazard is one distance label read at 10 m: the nearest walker (vehicle, light)
+that the hazard's rule sees, looked for out to ``RANGE_M``, so that ``labels`` in
+meta.json hold the distance and the affordance is exactly ``distance < HAZARD_M``.
 """
 
 from __future__ import annotations
@@ -13,85 +17,110 @@ import math
 import numpy as np
 
 from arl.sim.road import PathSet
-from arl.sim.scene import RED
+from arl.sim.scene import GREEN, RED, YELLOW
 
 HAZARD_M = 10.0
+RANGE_M = 20.0  # distance labels beyond this are null: twice the hazard distance
 PED_CONE = math.cos(math.radians(50))
 PED_LANE_M = 2.0
 LIGHT_CONE = math.cos(math.radians(50))
+LOOKAHEAD_M = 5.0  # the original's next route waypoint, about 5 m ahead at 20 km/h
+LIGHT_STATES = {GREEN: "green", YELLOW: "yellow", RED: "red"}
 
 
-def relative_angle(lane_yaw: float, car_yaw: float) -> float:
-    """psi = wrap(lane_yaw - car_yaw): > 0 when the nose points right of the lane."""
-    return (lane_yaw - car_yaw + math.pi) % (2 * math.pi) - math.pi
+def wrap(angle):
+    """An angle in [-pi, pi)."""
+    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
-LOOKAHEAD_M = 5.0
+def lane_angle(lane_yaw, car_yaw):
+    """The angle from the car's heading to the lane direction: > 0 when the lane points
+    right of the nose (as the nose points left of the lane). Works on arrays too."""
+    return wrap(car_yaw - lane_yaw)
 
 
-def lookahead_angle(ego, target_x: float, target_y: float) -> float:
-    """The angle from the car's heading to a route point ahead, > 0 when the point lies
-    left of the nose (the sign of ``relative_angle`` when the lane turns left).
-
-    Not one of the four affordances: it is what the original CARLA code computed as the
-    relative angle (towards the next waypoint), and unlike psi it also answers to the
-    car's offset from the lane centre, so a controller fed a biased value settles beside
-    the centre line instead of drifting off it (tools/psi_sensitivity.py measures both).
-    """
-    return relative_angle(math.atan2(target_y - ego[1], target_x - ego[0]), ego[2])
+def relative_angle(ego, target_x: float, target_y: float) -> float:
+    """psi: the angle from the car's heading to the route point ``(target_x, target_y)``
+    a look-ahead distance ahead, > 0 when it lies right of the nose, as the original
+    CARLA code computed it towards its next route waypoint. Unlike the angle to the lane
+    direction it answers to the car's offset from the lane centre (a car left of the
+    centre line and parallel to it has psi > 0), so a controller steering psi to 0
+    holds the lane, and one fed a biased psi settles beside the centre line."""
+    return wrap(ego[2] - math.atan2(target_y - ego[1], target_x - ego[0]))
 
 
-def _ahead(ego, x, y, cone: float):
+def hazard(distance: float | None) -> int:
+    """A hazard label from its distance label."""
+    return int(distance is not None and distance < HAZARD_M)
+
+
+def _nearest(d: np.ndarray) -> float | None:
+    if len(d) == 0:
+        return None
+    m = float(d.min())
+    return m if m < RANGE_M else None
+
+
+def _ahead(ego, x, y, cone: float) -> np.ndarray:
+    """Distances of the points; inf for those beyond ``RANGE_M`` or outside the cone."""
     dx, dy = x - ego[0], y - ego[1]
     d = np.hypot(dx, dy)
     cos = (dx * math.cos(ego[2]) + dy * math.sin(ego[2])) / np.maximum(d, 1e-9)
-    return (d < HAZARD_M) & (cos > cone)
+    return np.where((d < RANGE_M) & (cos > cone), d, np.inf)
 
 
-def pedestrian_hazard(paths: PathSet, lanes: list[int], ego, px, py) -> int:
-    """A walker < 10 m away, within 50 deg of the heading and < 2 m from the centre
-    line of the ego lane (``lanes``: the ego lane then the lanes it leads into)."""
+def pedestrian_distance(paths: PathSet, lanes: list[int], ego, px, py) -> float | None:
+    """The nearest walker within 50 deg of the heading and < 2 m from the centre line of
+    the ego lane (``lanes``: the ego lane then the lanes it leads into); None if none
+    within ``RANGE_M``."""
     if not lanes or len(px) == 0:
-        return 0
-    near = np.nonzero(_ahead(ego, px, py, PED_CONE))[0]
+        return None
+    d = _ahead(ego, px, py, PED_CONE)
+    near = np.nonzero(np.isfinite(d))[0]
     if len(near) == 0:
-        return 0
+        return None
+    on = np.zeros(len(near), bool)
     for lane in lanes:
         s, lat = paths.local_one(lane, px[near], py[near])
-        on = (s >= -0.5) & (s <= paths.length[lane] + 0.5) & (np.abs(lat) < PED_LANE_M)
-        if on.any():
-            return 1
-    return 0
+        on |= (s >= -0.5) & (s <= paths.length[lane] + 0.5) & (np.abs(lat) < PED_LANE_M)
+    return _nearest(d[near][on])
 
 
-def vehicle_hazard(ego, lanes: list[int], vx, vy, vlane) -> int:
-    """A vehicle in the ego's lane, ahead within 90 deg, < 10 m away. ``lanes`` is the
-    ego lane then the lane it leads into: the reference's "same road and lane" is one
-    CARLA road, which runs on through a junction, and a car just past the junction
-    (on our next lane id) is as much in the way as one on the same lane id."""
+def vehicle_distance(ego, lanes: list[int], vx, vy, vlane) -> float | None:
+    """The nearest vehicle in the ego's lane, ahead within 90 deg; None if none within
+    ``RANGE_M``. ``lanes`` is the ego lane then the lane it leads into: the reference's
+    "same road and lane" is one CARLA road, which runs on through a junction, and a car
+    just past the junction (on our next lane id) is as much in the way as one on the
+    same lane id."""
     if not lanes or len(vx) == 0:
-        return 0
+        return None
     same = np.isin(vlane, lanes)
-    if not same.any():
-        return 0
-    return int(np.any(_ahead(ego, vx[same], vy[same], 0.0)))
+    return _nearest(_ahead(ego, vx[same], vy[same], 0.0)) if same.any() else None
 
 
-def red_light(ego, ego_lane: int, lane_light: np.ndarray, poles: np.ndarray, light_state) -> int:
-    """The light of the ego's approach lane is red, < 10 m, within 50 deg, on the right."""
+def light_ahead(ego, ego_lane: int, lane_light: np.ndarray, poles: np.ndarray) -> tuple | None:
+    """The light of the ego's approach lane, ahead within 90 deg and within ``RANGE_M``
+    of its pole: (light index, distance, within 50 deg, on the right); None otherwise."""
     if ego_lane < 0:
-        return 0
+        return None
     k = int(lane_light[ego_lane])
-    if k < 0 or light_state[k] != RED:
-        return 0
+    if k < 0:
+        return None
     dx, dy = float(poles[k, 0]) - ego[0], float(poles[k, 1]) - ego[1]
     d = math.hypot(dx, dy)
-    if d >= HAZARD_M or d < 1e-9:
-        return 0
     c, s = math.cos(ego[2]), math.sin(ego[2])
-    ahead = (dx * c + dy * s) / d > LIGHT_CONE
-    right = c * dy - s * dx < 0
-    return int(ahead and right)
+    cos = (dx * c + dy * s) / max(d, 1e-9)
+    if d >= RANGE_M or cos <= 0.0:
+        return None
+    return k, d, cos > LIGHT_CONE, c * dy - s * dx < 0
+
+
+def red_light(light: tuple | None, light_state) -> int:
+    """The light of ``light_ahead`` is red, < 10 m, within 50 deg, on the right."""
+    if light is None:
+        return 0
+    k, d, in_cone, right = light
+    return int(light_state[k] == RED and d < HAZARD_M and in_cone and right)
 
 
 def obb_overlap(a, b) -> np.ndarray:

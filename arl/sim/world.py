@@ -27,6 +27,15 @@ KINDS = ("vehicle", "pedestrian", "static")
 _NONE = np.zeros(0, np.int64)
 
 
+def check_lookahead(metres) -> float:
+    """The look-ahead distance of psi, or a one-line error naming its config key."""
+    from arl.config import ConfigError
+
+    if isinstance(metres, bool) or not isinstance(metres, (int, float)) or not metres > 0:
+        raise ConfigError(f"lookahead_m: the look-ahead distance of psi must be > 0 metres, not {metres!r}")
+    return float(metres)
+
+
 def resolve_town(town) -> TownSpec:
     """A TownSpec from a spec, a plugin name (``arl.towns`` entry point) or a built-in."""
     if isinstance(town, TownSpec):
@@ -49,12 +58,15 @@ class World:
     ``vehicles`` / ``walkers`` override the preset's counts. ``route_min_m`` is the
     shortest route a random goal may give; ``command_m`` how far before a junction the
     turn command is announced; ``light_timing`` = (green, yellow, all-red) seconds per
-    approach (a junction cycles through its approaches in turn).
+    approach (a junction cycles through its approaches in turn); ``lookahead_m`` how
+    far along the route ahead lies the point that psi (``relative_angle``) aims at.
     """
 
     def __init__(self, town="town01", traffic: str = "regular", *, vehicles: int | None = None,
                  walkers: int | None = None, route_min_m: float = 300.0, jaywalk_rate: float = 0.002,
-                 dt: float = 0.05, command_m: float = 20.0, light_timing: tuple = (8.0, 2.0, 2.0)):
+                 dt: float = 0.05, command_m: float = 20.0, light_timing: tuple = (8.0, 2.0, 2.0),
+                 lookahead_m: float = L.LOOKAHEAD_M):
+        self.lookahead_m = check_lookahead(lookahead_m)
         self.spec = resolve_town(town)
         self.rm: RoadMap = roadmap(self.spec)
         presets = self.spec.presets()
@@ -192,7 +204,7 @@ class World:
             s, lat = paths.local(cand, car.x, car.y)
             inside = (s >= -0.5) & (s <= paths.length[cand] + 0.5)
             _, _, yaw = paths.pose(cand, np.clip(s, 0, paths.length[cand]))
-            wrong_way = np.abs(L.relative_angle(yaw, car.yaw)) > math.pi / 2
+            wrong_way = np.abs(L.lane_angle(yaw, car.yaw)) > math.pi / 2
             score = np.where(inside, np.abs(lat) + 3.0 * wrong_way, np.inf)
             j = int(np.argmin(score))
             if np.isfinite(score[j]):
@@ -272,33 +284,46 @@ class World:
         return "follow"
 
     def _labels(self, hit: dict) -> dict:
-        car, t, rm = self.car, self.traffic, self.rm
+        """The four affordances, speed, command and collision, and every other label the
+        world knows (meta.json keeps those under ``labels``; frames and signs in
+        arl.sim.scene). Distances are in metres, null (None) when nothing is within
+        ``labels.RANGE_M``; ``lane`` is -1 and ``lane_offset`` null off every lane."""
+        car, t, rm, p = self.car, self.traffic, self.rm, self.peds
         ego = (car.x, car.y, car.yaw)
         lane = self.ego_lane if self._on_lane else -1
-        psi = 0.0
+        ahead = self._lanes_ahead() if lane >= 0 else []
+        tx, ty, _ = self.route.point(self.route_pos + self.lookahead_m)
+        nv, nw = self.near_vehicles, self.near_walkers
+        walker = L.pedestrian_distance(rm.paths, ahead, ego, p.x[nw], p.y[nw])
+        vehicle = L.vehicle_distance(ego, ahead, t.x[nv], t.y[nv], t.lane[nv]) if t.n else None
+        light = L.light_ahead(ego, lane, self.lane_light, rm.light_poles)
+        lane_yaw = None
         if self.ego_lane >= 0:
             s = min(max(self.ego_s, 0.0), rm.paths.length[self.ego_lane])
-            psi = L.relative_angle(rm.paths.pose1(self.ego_lane, s)[2], car.yaw)
+            lane_yaw = rm.paths.pose1(self.ego_lane, s)[2]
         kinds = [k for k in KINDS if hit[k]]
         done = self.route_pos >= self.route.end - 2.0
-        ahead = self._lanes_ahead() if lane >= 0 else []
         return {
-            "pedestrian_hazard": L.pedestrian_hazard(rm.paths, ahead, ego, self.peds.x[self.near_walkers],
-                                                     self.peds.y[self.near_walkers]),
-            "vehicle_hazard": L.vehicle_hazard(ego, ahead, t.x[self.near_vehicles], t.y[self.near_vehicles],
-                                               t.lane[self.near_vehicles]) if t.n else 0,
-            "red_light": L.red_light(ego, lane, self.lane_light, rm.light_poles, self.lights.state),
-            "relative_angle": float(psi),
+            "pedestrian_hazard": L.hazard(walker),
+            "vehicle_hazard": L.hazard(vehicle),
+            "red_light": L.red_light(light, self.lights.state),
+            "relative_angle": L.relative_angle(ego, tx, ty),
             "speed": float(car.v),
             "command": self.command(),
             "collision": bool(kinds),
-            "collision_kinds": kinds,
+            "time_s": float(self.t),
+            "lane_angle": None if lane_yaw is None else float(L.lane_angle(lane_yaw, car.yaw)),
+            "lane_offset": -float(self._lat) if lane >= 0 else None,
+            "pose": {"x": float(car.x), "y": float(car.y), "yaw": float(car.yaw)},
+            "pedestrian_distance": walker,
+            "vehicle_distance": vehicle,
+            "light_distance": None if light is None else light[1],
+            "light_state": "none" if light is None else L.LIGHT_STATES[int(self.lights.state[light[0]])],
             "lane": int(lane),
+            "collision_kinds": kinds,
             "route_progress": float(min(1.0, max(0.0, (self.route_pos - self.route.start) / self.route.length))),
             "route_completed": bool(done),
             "distance_from_route": float(self.route_dist),
-            "lookahead_angle": L.lookahead_angle(ego, *self.route.point(self.route_pos + L.LOOKAHEAD_M)[:2]),
-            "time_s": float(self.t),
         }
 
     @property

@@ -10,4 +10,4 @@ red_light = BinaryAffordance(
     "red_light", description="Red light: a red light for the ego lane, ahead on the right, within 10 m")
 relative_angle = AngleAffordance(
     "relative_angle", loss_weight=2.0,
-    description="Relative heading angle psi (rad) between the car and its lane; L1 with weight 2")
+    description="Relative angle psi (rad) from the heading to the route point 5 m ahead, > 0 right; L1 with weight 2")
