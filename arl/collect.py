@@ -23,9 +23,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.config import ConfigError, check_keys
 from arl.data import tar
-from arl.data.format import CAMERAS, DatasetError
+from arl.data.format import CAMERAS, DatasetError, meta_labels
 from arl.data.writer import LabelStats, atomic_write_bytes, sha256_of, write_manifest, write_shard
 from arl.sim.scene import NEW_WEATHERS, TRAIN_WEATHERS, WEATHERS
+from arl.sim.world import check_lookahead
 
 log = logging.getLogger("arl.collect")
 
@@ -33,7 +34,7 @@ WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS, "all": WEATHERS}
 POLICIES = ("expert", "random")
 TOP_LEVEL = {"task", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
              "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
-             "out_dir", "dataset", "progress", "jaywalk_rate"}
+             "out_dir", "dataset", "progress", "jaywalk_rate", "lookahead_m"}
 # keys that do not change what is written: a resumed run may change them
 NOT_DATA = {"workers", "out_dir", "progress", "task", "dataset"}
 
@@ -55,6 +56,7 @@ class CollectSpec:
     parts: int = 1
     route_min_m: float = 300.0
     jaywalk_rate: float = 0.01
+    lookahead_m: float = 5.0
     jpeg_quality: int = 90
     extra: dict = field(default_factory=dict)
 
@@ -98,7 +100,7 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
                        cameras=tuple(cfg.cameras), episodes_per_shard=int(cfg.episodes_per_shard),
                        seed=int(cfg.seed), part=int(cfg.part), parts=int(cfg.parts),
                        route_min_m=float(cfg.route_min_m), jaywalk_rate=float(cfg.jaywalk_rate),
-                       jpeg_quality=int(cfg.jpeg_quality))
+                       lookahead_m=check_lookahead(cfg.lookahead_m), jpeg_quality=int(cfg.jpeg_quality))
 
 
 def episode_seed(seed: int, episode: int, restart: int = 0) -> int:
@@ -125,11 +127,11 @@ def _init_worker(counter) -> None:
 
 def _env(spec: CollectSpec):
     global _ENV
-    key = (spec.town, spec.traffic, spec.cameras, spec.route_min_m, spec.jaywalk_rate)
+    key = (spec.town, spec.traffic, spec.cameras, spec.route_min_m, spec.jaywalk_rate, spec.lookahead_m)
     if _ENV is None or _ENV.spec_key != key:
         from arl.sim.envs import TownEnv
         _ENV = TownEnv(town=spec.town, traffic=spec.traffic, sensors=list(spec.cameras), weather=list(spec.weathers),
-                       route_min_m=spec.route_min_m, jaywalk_rate=spec.jaywalk_rate)
+                       route_min_m=spec.route_min_m, jaywalk_rate=spec.jaywalk_rate, lookahead_m=spec.lookahead_m)
         _ENV.spec_key = key
     return _ENV
 
@@ -165,9 +167,7 @@ def drive_episode(spec: CollectSpec, slot: int, restart: int, max_frames: int) -
                 "action": {"steer": steer, "throttle": throttle, "brake": brake},
                 "affordances": {k: (round(float(v), 6) if k == "relative_angle" else int(v))
                                 for k, v in info["affordances"].items()},
-                "collision": bool(labels["collision"]),
-                "collision_kinds": list(labels["collision_kinds"]),
-                "route_progress": round(labels["route_progress"], 5)}
+                "collision": bool(labels["collision"]), "labels": meta_labels(labels)}
         jpegs = {cam: simplejpeg.encode_jpeg(np.ascontiguousarray(obs[cam]), quality=spec.jpeg_quality,
                                              colorspace="RGB") for cam in spec.cameras}
         frames.append({"jpegs": jpegs, "meta": meta})

@@ -19,6 +19,7 @@ episodes_per_shard: 1
 route_min_m: 300.0        # start and goal at least this far apart along the route
 jaywalk_rate: 0.01        # per walker and second, crossings away from crosswalks (CARLA 0.9.7
                           # walkers do): pedestrian hazards are rare, and a data set needs some
+lookahead_m: 5.0          # psi aims at the route point this far ahead (the original's next waypoint)
 jpeg_quality: 90
 workers: 2
 seed: 0

@@ -16,6 +16,12 @@ from cli_helpers import run_cli
 SMALL = ["episodes=3", "frames_per_episode=12", "cameras=[central]", "progress=false", "traffic=regular"]
 
 
+def _metas(folder):
+    from arl.data.scan import dataset_samples
+
+    return dataset_samples(folder, read_manifest(folder))
+
+
 def collect(out, *overrides, check=True):
     return run_cli("arl-collect", f"out_dir={out}", *SMALL, *overrides, check=check)
 
@@ -37,7 +43,11 @@ def test_writes_the_contract_folder(reference):
     assert manifest["episodes"] == 3 and len(manifest["shards"]) == 3
     assert manifest["sensors"] == ["central"] and manifest["fps"] == 20
     assert set(manifest["labels"]["positives"]) == {"pedestrian_hazard", "vehicle_hazard", "red_light"}
-    assert manifest["config"]["policy"] == "expert"
+    assert manifest["config"]["policy"] == "expert" and manifest["version"] == 2
+    meta = next(m for _, _, m in _metas(reference))
+    assert {"lane_angle", "pose", "pedestrian_distance", "vehicle_distance", "light_state", "lane",
+            "route_progress", "collision_kinds"} <= set(meta["labels"])
+    assert not set(meta["labels"]) & set(meta["affordances"]) and "speed" not in meta["labels"]
     dm = ShardDataModule(str(reference), batch_size=4, num_workers=0, pairs=True, offset=2)
     dm.setup()
     batch = next(iter(dm.train_dataloader()))
@@ -99,7 +109,9 @@ def test_unwritable_folder_is_one_line(tmp_path):
 @pytest.mark.parametrize("override,needle", [("weather=foggy", "unknown weather 'foggy'"),
                                              ("policy=drunk", "policy: 'drunk' is not one of expert, random"),
                                              ("cameras=[left]", "central camera is required"),
-                                             ("episods=3", "episods")])
+                                             ("episods=3", "episods"),
+                                             ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be > 0 "
+                                                               "metres, not 0")])
 def test_bad_config(tmp_path, override, needle):
     proc = collect(tmp_path / "x", override, check=False)
     assert proc.returncode != 0 and needle in proc.stderr

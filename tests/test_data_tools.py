@@ -343,7 +343,7 @@ def test_import_carla_crops_and_maps_measurements(tmp_path):
     assert meta["command"] == "right" and metas["e000000_f000000"]["command"] == "left"
     assert meta["speed"] == 5.0 and meta["action"] == {"steer": -0.1, "throttle": 0.5, "brake": 0.0}
     assert meta["affordances"] == {"pedestrian_hazard": 0, "vehicle_hazard": 1, "red_light": 0,
-                                   "relative_angle": -0.02}  # arl's sign: > 0 in a left bend
+                                   "relative_angle": 0.02}  # the original's sign is arl's
     assert (meta["town"], meta["weather"], meta["policy"]) == ("town01", "unknown", "expert")
     with tarfile.open(tmp_path / "out" / "shard-000000.tar") as tar:
         img = np.asarray(Image.open(tar.extractfile("e000000_f000000.central.jpg")))
@@ -379,3 +379,59 @@ def test_import_carla_names_a_bad_file_or_skips_it(tmp_path, capsys):
         import_carla(src, tmp_path / "missing")
     with pytest.warns(UserWarning):
         assert import_carla(src, tmp_path / "missing_lenient", skip_bad=True)[1] == 2
+
+
+@pytest.fixture(scope="module")
+def known(tmp_path_factory):
+    """10 episodes x 20 frames with labels set by hand: pedestrian positives in episodes
+    0-2 (5 frames each), vehicle positives in every episode (3 frames each), no red
+    light; psi left (-0.2) on frames 0-3, right (0.3) on frames 4-5, straight otherwise."""
+    out = tmp_path_factory.mktemp("known")
+    eps = []
+    for e in range(10):
+        frames = episode(e, 20, np.random.default_rng(e))
+        for f, fr in enumerate(frames):
+            fr["meta"]["affordances"] = {"pedestrian_hazard": int(e < 3 and f < 5), "vehicle_hazard": int(f >= 17),
+                                         "red_light": 0, "relative_angle": -0.2 if f < 4 else 0.3 if f < 6 else 0.05}
+        eps.append(frames)
+    shards = [write_shard(out / f"shard-{s:06d}.tar", eps[s * 5:(s + 1) * 5]) for s in range(2)]
+    write_manifest(out, shards, fps=20.0, sensors=["central"], config={"source": "test"}, episodes=10)
+    return out
+
+
+def test_stats_count_positives_their_episodes_and_psi_regimes(known, capsys):
+    stats = dataset_stats(known)
+    assert {k: stats.labels.positives[k] for k in BINARY_AFFORDANCES} == {
+        "pedestrian_hazard": 15, "vehicle_hazard": 30, "red_light": 0}
+    assert {k: len(v) for k, v in stats.positive_episodes.items()} == {
+        "pedestrian_hazard": 3, "vehicle_hazard": 10, "red_light": 0}
+    assert dict(stats.regimes) == {"left": 40, "straight": 140, "right": 20}
+    assert _cli("data", "stats", str(known)) == 0
+    out = capsys.readouterr().out
+    assert "pedestrian_hazard           15    7.50         3" in out
+    assert "left                        40   20.00        10" in out and "right                       20" in out
+
+
+def test_check_thresholds_name_every_shortfall(known, capsys):
+    assert _cli("data", "check", str(known), "--min-positives", "20", "--min-positive-episodes", "4",
+                "--min-regime-frames", "30") == 1
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines == [f"{known}: pedestrian_hazard: 15 positives, fewer than --min-positives 20",
+                     f"{known}: pedestrian_hazard: positives in 3 episodes, fewer than --min-positive-episodes 4",
+                     f"{known}: red_light: 0 positives, fewer than --min-positives 20",
+                     f"{known}: red_light: positives in 0 episodes, fewer than --min-positive-episodes 4",
+                     f"{known}: relative_angle right: 20 frames, fewer than --min-regime-frames 30"]
+    assert _cli("data", "check", str(known), "--min-positives", "0", "--min-regime-frames", "20") == 0
+    assert capsys.readouterr().out.strip().endswith("200 frames: ok")
+
+
+def test_a_dataset_of_an_older_format_version_is_one_line_to_collect_again(clean, tmp_path, capsys):
+    old = tmp_path / "old"
+    shutil.copytree(clean, old)
+    manifest = json.loads((old / "manifest.json").read_text())
+    (old / "manifest.json").write_text(json.dumps({**manifest, "version": 1}))
+    with pytest.raises(DatasetError, match=rf"^{old}: dataset format version 1 is older .* collect it again$"):
+        read_manifest(old)
+    assert _cli("data", "stats", str(old)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {old}: dataset format version 1") and "collect it again" in err[0]

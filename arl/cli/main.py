@@ -66,6 +66,17 @@ def _data_check(args) -> None:
         print(f"problems: {len(problems)}", file=sys.stderr)
         raise SystemExit(1)
     m = read_manifest(args.data)
+    thresholds = {"min_positives": args.min_positives, "min_positive_episodes": args.min_positive_episodes,
+                  "min_regime_frames": args.min_regime_frames}
+    if any(thresholds.values()):
+        from arl.data.stats import dataset_stats, shortfalls
+
+        short = shortfalls(dataset_stats(args.data), **thresholds)
+        for line in short:
+            print(f"{args.data}: {line}")
+        if short:
+            print(f"shortfalls: {len(short)}", file=sys.stderr)
+            raise SystemExit(1)
     print(f"{len(m['shards'])} shards, {m['frames']} frames: ok")
 
 
@@ -151,9 +162,16 @@ def parser() -> argparse.ArgumentParser:
     synth.add_argument("--seed", type=int, default=0)
     synth.set_defaults(func=_data_synth)
 
-    check = dsub.add_parser("check", help="validate a dataset folder against the contract and its manifest")
+    check = dsub.add_parser("check", help="validate a dataset folder against the contract and its manifest "
+                                          "(and, with --min-*, that a test set can measure every affordance)")
     check.add_argument("data")
     check.add_argument("--max-per-file", type=int, default=20, help="problem lines shown per file")
+    check.add_argument("--min-positives", type=int, default=0, metavar="N",
+                       help="fail unless every binary affordance has N positive frames")
+    check.add_argument("--min-positive-episodes", type=int, default=0, metavar="K",
+                       help="fail unless every binary affordance has positives in K episodes")
+    check.add_argument("--min-regime-frames", type=int, default=0, metavar="M",
+                       help="fail unless each psi regime (left, straight, right) has M frames")
     check.set_defaults(func=_data_check)
 
     stats = dsub.add_parser("stats", help="hours, frames, label distribution (table, optional PNG)")

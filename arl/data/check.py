@@ -66,6 +66,8 @@ def value_problems(meta: dict) -> list[str]:
         v = meta["affordances"][key]
         if v not in (0, 1):
             out.append(f"affordances.{key} = {v!r} is not 0 or 1")
+    if not isinstance(meta["labels"], dict):
+        out.append(f"labels is {meta['labels']!r}, not an object")
     if meta["command"] not in COMMANDS:
         out.append(f"command '{meta['command']}' is not one of {', '.join(COMMANDS)}")
     return out

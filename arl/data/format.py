@@ -10,16 +10,20 @@ import json
 from pathlib import Path
 
 FORMAT_NAME = "arl-shards"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: psi is the angle to the route point ahead; meta.json has ``labels``
 IMAGE_SIZE = (88, 200)  # rows, columns of every camera image
 CAMERAS = ("central", "left", "right")
 META_KEYS = ("episode", "frame", "time_s", "town", "weather", "traffic", "policy", "speed",
-             "command", "action", "affordances", "collision")
+             "command", "action", "affordances", "collision", "labels")
 ACTION_KEYS = ("steer", "throttle", "brake")
 BINARY_AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light")
 AFFORDANCE_KEYS = BINARY_AFFORDANCES + ("relative_angle",)
 COMMANDS = ("follow", "left", "right", "straight")
 ANGLE_BINS = [round(-0.5 + 0.05 * i, 2) for i in range(21)]  # radians, for the histogram
+# psi's regimes, as the paper splits its angle error: left psi < -0.1 rad, right psi > 0.1
+REGIME_SPLIT_RAD = 0.1
+REGIMES = ("left", "straight", "right")
+LABEL_DECIMALS = 6  # floats under ``labels`` are rounded as relative_angle is
 
 
 class DatasetError(ValueError):
@@ -31,6 +35,28 @@ def sample_key(episode: int, frame: int, prefix: str = "") -> str:
 
 
 _META_SET, _ACTION_SET, _AFFORDANCE_SET = set(META_KEYS), set(ACTION_KEYS), set(AFFORDANCE_KEYS)
+
+
+def regime(psi: float, split_rad: float = REGIME_SPLIT_RAD) -> str:
+    """The regime of a ground-truth psi (> 0 when the route ahead lies right of the nose)."""
+    return "left" if psi < -split_rad else "right" if psi > split_rad else "straight"
+
+
+def meta_labels(labels: dict) -> dict:
+    """A sample's ``labels``: every label of the simulator's ``info["labels"]`` that
+    meta.json does not hold at its top level or among the affordances, floats rounded,
+    so that an affordance plugin can learn any of them (``key: labels.lane_angle``)."""
+    return {k: _rounded(v) for k, v in labels.items() if k not in _META_SET and k not in _AFFORDANCE_SET}
+
+
+def _rounded(value):
+    if isinstance(value, dict):
+        return {k: _rounded(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_rounded(v) for v in value]
+    if isinstance(value, float):
+        return round(value, LABEL_DECIMALS)
+    return value
 
 
 def missing_meta_keys(meta: dict) -> list[str]:
@@ -72,6 +98,9 @@ def read_manifest(folder: str | Path) -> dict:
         raise DatasetError(f"{path}: format '{manifest['format']}' is not '{FORMAT_NAME}'")
     if manifest["version"] > FORMAT_VERSION:
         raise DatasetError(f"{path}: format version {manifest['version']} is newer than this arl reads ({FORMAT_VERSION})")
+    if manifest["version"] < FORMAT_VERSION:
+        raise DatasetError(f"{folder}: dataset format version {manifest['version']} is older than this arl reads "
+                           f"({FORMAT_VERSION}: psi to the route point ahead, labels in meta.json); collect it again")
     if not manifest["shards"]:
         raise DatasetError(f"{path}: the dataset has no shards")
     for shard in manifest["shards"]:

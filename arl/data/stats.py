@@ -7,12 +7,13 @@ from the samples themselves (meta.json only, no image decoding), not from the ma
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .format import ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, read_manifest
+from .format import ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, REGIME_SPLIT_RAD, REGIMES, read_manifest, regime
 from .scan import dataset_samples
 from .writer import LabelStats
 
@@ -24,6 +25,22 @@ class DataStats:
     episodes: set = field(default_factory=set)
     labels: LabelStats = field(default_factory=LabelStats)
     by_command: dict = field(default_factory=lambda: {c: LabelStats() for c in COMMANDS})
+    positive_episodes: dict = field(default_factory=lambda: {k: set() for k in BINARY_AFFORDANCES})
+    regimes: Counter = field(default_factory=lambda: Counter(dict.fromkeys(REGIMES, 0)))
+    regime_episodes: dict = field(default_factory=lambda: {r: set() for r in REGIMES})
+
+    def add(self, meta: dict) -> None:
+        self.frames += 1
+        self.episodes.add(meta["episode"])
+        self.labels.add(meta)
+        self.by_command[meta["command"]].add(meta)
+        aff = meta["affordances"]
+        for k in BINARY_AFFORDANCES:
+            if aff[k]:
+                self.positive_episodes[k].add(meta["episode"])
+        r = regime(aff["relative_angle"])
+        self.regimes[r] += 1
+        self.regime_episodes[r].add(meta["episode"])
 
     @property
     def hours(self) -> float:
@@ -39,11 +56,25 @@ def dataset_stats(folder: str | Path) -> DataStats:
     manifest = read_manifest(folder)
     stats = DataStats(fps=float(manifest.get("fps", 20.0)))
     for _, _, meta in dataset_samples(Path(folder), manifest):
-        stats.frames += 1
-        stats.episodes.add(meta["episode"])
-        stats.labels.add(meta)
-        stats.by_command[meta["command"]].add(meta)
+        stats.add(meta)
     return stats
+
+
+def shortfalls(stats: DataStats, min_positives: int = 0, min_positive_episodes: int = 0,
+               min_regime_frames: int = 0) -> list[str]:
+    """What a test set lacks to measure every affordance: one line per shortfall."""
+    out = []
+    for k in BINARY_AFFORDANCES:
+        n, eps = stats.labels.positives[k], len(stats.positive_episodes[k])
+        if n < min_positives:
+            out.append(f"{k}: {n} positives, fewer than --min-positives {min_positives}")
+        if eps < min_positive_episodes:
+            out.append(f"{k}: positives in {eps} episodes, fewer than --min-positive-episodes {min_positive_episodes}")
+    for r in REGIMES:
+        if stats.regimes[r] < min_regime_frames:
+            out.append(f"relative_angle {r}: {stats.regimes[r]} frames, fewer than --min-regime-frames "
+                       f"{min_regime_frames}")
+    return out
 
 
 def bin_labels() -> list[str]:
@@ -55,8 +86,13 @@ def bin_labels() -> list[str]:
 def table(stats: DataStats) -> str:
     lines = [f"frames    {stats.frames}", f"episodes  {len(stats.episodes)}",
              f"hours     {stats.hours:.4g}  (at {stats.fps:g} fps)", "",
-             f"{'affordance':<20}{'positives':>10}{'%':>8}"]
-    lines += [f"{k:<20}{n:>10}{pct:>8.2f}" for k, (n, pct) in stats.positives().items()]
+             f"{'affordance':<20}{'positives':>10}{'%':>8}{'episodes':>10}   (episodes: those holding positives)"]
+    lines += [f"{k:<20}{n:>10}{pct:>8.2f}{len(stats.positive_episodes[k]):>10}"
+              for k, (n, pct) in stats.positives().items()]
+    lines += ["", f"{'psi regime':<20}{'frames':>10}{'%':>8}{'episodes':>10}"
+                  f"   (left psi < -{REGIME_SPLIT_RAD:g} rad, right psi > {REGIME_SPLIT_RAD:g})"]
+    lines += [f"{r:<20}{stats.regimes[r]:>10}{100.0 * stats.regimes[r] / max(1, stats.frames):>8.2f}"
+              f"{len(stats.regime_episodes[r]):>10}" for r in REGIMES]
     lines += ["", f"{'command':<20}{'frames':>10}{'%':>8}"]
     for c in COMMANDS:
         n = stats.labels.commands[c]

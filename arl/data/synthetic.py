@@ -26,7 +26,7 @@ def render(psi: float, speed: float, hazards: tuple[int, int, int], cam_yaw: flo
     horizon = 30
     img[:horizon] = (135, 170, 210)
     img[horizon:] = (70, 110, 60)
-    vp = W / 2 - (psi + cam_yaw) * 160.0  # vanishing point slides against the heading
+    vp = W / 2 + (psi - cam_yaw) * 160.0  # the road's vanishing point lies where psi points
     t = np.clip((_rows - horizon) / (H - horizon), 0, 1)
     centre = vp + (W / 2 - vp) * t * 0.2
     half = 4 + 90 * t
@@ -48,8 +48,10 @@ def render(psi: float, speed: float, hazards: tuple[int, int, int], cam_yaw: flo
 
 def episode(index: int, frames: int, rng: np.random.Generator, cameras=("central",),
             fps: float = 20.0) -> list[dict]:
-    """One episode with smooth heading, speed and action signals and occasional hazards."""
+    """One episode with smooth heading, speed and action signals and occasional hazards;
+    ``labels`` hold a few of the simulator's (pose, hazard distances, light state)."""
     psi = 0.0
+    x, y, yaw = 0.0, 0.0, float((index * 0.7 + np.pi) % (2 * np.pi) - np.pi)
     speed = rng.uniform(0, 6)
     command = COMMANDS[rng.integers(len(COMMANDS))]
     hazard_until = -1
@@ -64,17 +66,25 @@ def episode(index: int, frames: int, rng: np.random.Generator, cameras=("central
         elif f > hazard_until:
             hazards = (0, 0, 0)
         braking = any(hazards)
-        steer = float(np.clip(-1.5 * psi, -1, 1))
+        steer = float(np.clip(1.5 * psi, -1, 1))
         throttle = 0.0 if braking else float(np.clip(0.5 + 0.1 * (5.6 - speed), 0, 1))
         brake = 1.0 if braking else 0.0
         speed = float(max(0.0, speed + (throttle * 2.0 - brake * 6.0 - 0.3) / fps))
+        yaw = float((yaw - 0.5 * speed * psi / fps + np.pi) % (2 * np.pi) - np.pi)
+        x, y = x + speed * np.cos(yaw) / fps, y + speed * np.sin(yaw) / fps
+        ped, veh, red = hazards
         meta = {"episode": index, "frame": f, "time_s": round(f / fps, 4), "town": "synthetic",
                 "weather": "clear_noon", "traffic": "regular", "policy": "expert",
                 "speed": round(speed, 4), "command": command,
                 "action": {"steer": round(steer, 4), "throttle": round(throttle, 4), "brake": brake},
                 "affordances": {"pedestrian_hazard": hazards[0], "vehicle_hazard": hazards[1],
                                 "red_light": hazards[2], "relative_angle": round(psi, 5)},
-                "collision": False}
+                "collision": False,
+                "labels": {"lane_angle": round(psi, 5),
+                           "pose": {"x": round(x, 3), "y": round(y, 3), "yaw": round(yaw, 5)},
+                           "pedestrian_distance": 8.0 if ped else None, "vehicle_distance": 8.0 if veh else None,
+                           "light_distance": 8.0 if red else None, "light_state": "red" if red else "none",
+                           "route_progress": round(f / frames, 5)}}
         yaws = {"central": 0.0, "left": -np.pi / 6, "right": np.pi / 6}
         images = {cam: render(psi, speed, hazards, yaws[cam], rng) for cam in cameras}
         out.append({"images": images, "meta": meta})
