@@ -1,13 +1,10 @@
 """How good must a predicted relative angle be to drive? The tuned controller, fed
 ground-truth affordances with a constant bias or per-frame noise added to psi.
 
-The driving tables at mini scale are 0 % although the fine-tuned models' psi errors are
-about 1 degree. This isolates psi: hazards stay true, only psi is perturbed. The
-controller keeps the lane by integrating its own lateral drift from psi, so a constant
-bias is integrated into a drift that it never sees, while zero-mean noise averages
-out. Each perturbation is also driven with the look-ahead angle in place of psi (the
-angle to the route point 5 m ahead, ``labels["lookahead_angle"]``, the original CARLA
-code's definition), which answers to the car's offset from the lane centre. Writes
+This isolates psi: hazards stay true, only psi is perturbed. psi is the angle to the
+route point 5 m ahead, so a constant bias makes the car settle beside the centre line
+(about 5 m * tan(bias)) rather than drift off it, and zero-mean noise averages out in
+the car's own dynamics; the grid finds where either starts to cost routes. Writes
 docs/results/psi_sensitivity.{md,json}.
 
     python tools/psi_sensitivity.py              # town01 empty, the 25 whole routes
@@ -34,23 +31,16 @@ from omegaconf import OmegaConf
 
 from arl.plugins.agents.affordances import AffordanceAgent
 
-# (bias in degrees, noise std in degrees per frame), for each angle the controller is fed
-PERTURBATIONS = [(0.0, 0.0), (0.1, 0.0), (0.25, 0.0), (0.5, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (0.0, 1.0),
-                 (0.0, 3.0), (0.25, 3.0)]
-ANGLES = ("relative_angle", "lookahead_angle")
-GRID = [(angle, b, n) for angle in ANGLES for b, n in PERTURBATIONS]
+# (bias in degrees, noise std in degrees per frame); a bias > 0 says the route lies further right
+GRID = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (-5.0, 0.0), (10.0, 0.0), (-10.0, 0.0), (0.0, 1.0),
+        (0.0, 3.0), (0.0, 5.0), (5.0, 3.0)]
 
 
 class PerturbedPsiAgent(AffordanceAgent):
-    """The ground-truth affordance driver with psi + bias + N(0, noise^2), in degrees;
-    ``angle="lookahead_angle"`` feeds the look-ahead angle in place of psi."""
+    """The ground-truth affordance driver with psi + bias + N(0, noise^2), in degrees."""
 
-    def __init__(self, bias_deg: float = 0.0, noise_deg: float = 0.0, seed: int = 0,
-                 angle: str = "relative_angle", **agent):
+    def __init__(self, bias_deg: float = 0.0, noise_deg: float = 0.0, seed: int = 0, **agent):
         super().__init__(**{**agent, "affordances": "ground_truth", "model_ckpt": None})
-        if angle not in ANGLES:
-            raise ValueError(f"angle: '{angle}' is not one of {', '.join(ANGLES)}")
-        self.angle = angle
         self.bias, self.noise = math.radians(bias_deg), math.radians(noise_deg)
         self.seed, self.episode = seed, 0
         self.rng = np.random.default_rng(seed)
@@ -62,7 +52,7 @@ class PerturbedPsiAgent(AffordanceAgent):
 
     def affordances(self, obs: dict, info: dict) -> dict:
         a = dict(info["affordances"])
-        a["relative_angle"] = info["labels"][self.angle] + self.bias + self.noise * self.rng.standard_normal()
+        a["relative_angle"] += self.bias + self.noise * self.rng.standard_normal()
         return a
 
 
@@ -124,11 +114,40 @@ def write_model_errors(args) -> None:
     print("\n".join(lines))
 
 
-def main() -> None:
-    from arl import registry
-    from arl.drive.benchmark import Task, run_tasks
-    from arl.drive.results import summarise
+def perturbed_driving(town: str, traffic: str, routes: int, max_route_m: float | None) -> list[dict]:
+    """Per perturbation of GRID: the benchmark's summary and the car's lane offset (m, > 0
+    right of the centre line; the mean over moving frames, and the largest)."""
+    from tqdm import tqdm
 
+    from arl.drive.benchmark import episode_seed
+    from arl.drive.episode import make_env, run_episode
+    from arl.drive.results import summarise
+    from arl.drive.routes import route_spec
+
+    agent_cfg = {k: v for k, v in controller_config().items() if k != "name"}
+    env = make_env(town, traffic, [], None)
+    rows = []
+    for bias, noise in tqdm(GRID, desc="perturbations"):
+        agent = PerturbedPsiAgent(bias, noise, **agent_cfg)
+        offsets: list[float] = []
+
+        def on_frame(obs, info, action):
+            labels = info["labels"]
+            if labels["lane_offset"] is not None and labels["speed"] > 1.0:
+                offsets.append(labels["lane_offset"])
+
+        eps = [run_episode(env, agent, town, traffic, r, route_spec(town, r, max_route_m), "clear_noon",
+                           seed=episode_seed(0, r, 0), repetition=0, on_frame=on_frame) for r in range(routes)]
+        res = summarise(eps, {})
+        off = np.asarray(offsets)
+        rows.append({"bias_deg": bias, "noise_deg": noise, "success_rate": res["success_rate"],
+                     "route_completion": res["route_completion"],
+                     "mean_offset_m": round(float(off.mean()), 3), "max_offset_m": round(float(np.abs(off).max()), 3),
+                     "failures": {k: v for k, v in res["outcomes"].items() if k != "success" and v}})
+    return rows
+
+
+def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--town", default="town01")
     ap.add_argument("--traffic", default="empty")
@@ -139,34 +158,27 @@ def main() -> None:
     args = ap.parse_args()
     if args.models:
         return write_model_errors(args)
-    agent = controller_config()
-    registry.registry("agents").register("perturbed_psi", PerturbedPsiAgent)  # in-process: one worker
-    tasks = [Task(agent={**agent, "name": "perturbed_psi", "angle": angle, "bias_deg": b, "noise_deg": n},
-                  town=args.town, traffic=args.traffic, weather="clear_noon", routes=list(range(args.routes)),
-                  max_route_m=args.max_route_m) for angle, b, n in GRID]
     t0 = time.perf_counter()
-    rows = []
-    for (angle, bias, noise), eps in zip(GRID, run_tasks(tasks, workers=1, progress=True)):
-        res = summarise(eps, {})
-        rows.append({"angle": angle, "bias_deg": bias, "noise_deg": noise, "success_rate": res["success_rate"],
-                     "route_completion": res["route_completion"],
-                     "failures": {k: v for k, v in res["outcomes"].items() if k != "success" and v}})
+    rows = perturbed_driving(args.town, args.traffic, args.routes, args.max_route_m)
     cmd = "python tools/psi_sensitivity.py" + "".join(
         f" --{k.replace('_', '-')} {v}" for k, v in vars(args).items()
         if k not in ("out", "models") and v != ap.get_default(k))
     doc = {"command": cmd, "condition": {k: v for k, v in vars(args).items() if k not in ("out", "models")},
-           "agent": agent, "grid": rows, "seconds": round(time.perf_counter() - t0, 1)}
+           "agent": controller_config(), "grid": rows, "seconds": round(time.perf_counter() - t0, 1)}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".json").write_text(json.dumps(doc, indent=1) + "\n")
     lines = [f"# Driving from a perturbed relative angle ({args.town}, {args.traffic}, ground-truth hazards)", "",
-             f"Command: `{cmd}` ({doc['seconds']:.0f} s).", "",
-             "| angle fed as psi | bias ° | noise ° (per frame) | success % | completion % | failures |",
-             "|---|---|---|---|---|---|"]
+             f"Command: `{cmd}` ({doc['seconds']:.0f} s). psi is the angle to the route point 5 m ahead; "
+             "a bias > 0 tells the car that the route lies further right. Lane offset: metres right of the "
+             "centre line, over the frames the car moves.", "",
+             "| bias ° | noise ° (per frame) | success % | completion % | mean lane offset m | max lane offset m "
+             "| failures |",
+             "|---|---|---|---|---|---|---|"]
     for r in rows:
         fails = ", ".join(f"{k} {v}" for k, v in r["failures"].items()) or "none"
-        lines.append(f"| {r['angle']} | {r['bias_deg']:g} | {r['noise_deg']:g} | {r['success_rate']:.0f} | "
-                     f"{r['route_completion']:.1f} | {fails} |")
+        lines.append(f"| {r['bias_deg']:g} | {r['noise_deg']:g} | {r['success_rate']:.0f} | "
+                     f"{r['route_completion']:.1f} | {r['mean_offset_m']:+.2f} | {r['max_offset_m']:.2f} | {fails} |")
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

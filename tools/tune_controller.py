@@ -22,13 +22,16 @@ from pathlib import Path
 BASE = {"name": "affordances", "affordances": "ground_truth", "model_ckpt": None,
         "longitudinal": {"kp": 0.1, "ki": 0.05, "kd": 0.0, "i_limit": 2.0},
         "overspeed_kmh": 2.0, "overspeed_brake": 0.3}
-LATERAL = {"soft": {"kp": 1.0, "ki": 0.5, "kd": 0.0, "i_limit": 3.0},
-           "medium": {"kp": 2.0, "ki": 1.0, "kd": 0.1, "i_limit": 3.0},
-           "stiff": {"kp": 3.0, "ki": 2.0, "kd": 0.1, "i_limit": 3.0}}
+# on psi, the angle to the route point 5 m ahead: "paper" is the original's Kp 1 (its Kd
+# 0.02 is nothing at our dt), "pursuit" about pure pursuit's gain (steer 1.9 per rad)
+LATERAL = {"paper": {"kp": 1.0, "ki": 0.0, "kd": 0.0, "i_limit": 1.0},
+           "pursuit": {"kp": 2.0, "ki": 0.0, "kd": 0.1, "i_limit": 1.0},
+           "pursuit+I": {"kp": 2.0, "ki": 0.5, "kd": 0.1, "i_limit": 1.0},
+           "stiff": {"kp": 3.0, "ki": 0.0, "kd": 0.1, "i_limit": 1.0}}
 # (lateral, target km/h, turn km/h): the paper's 20 km/h, and 18 km/h, at which a car
 # seeing a red light 10 m from its pole can still stop before the line
-GRID = [("soft", 18.0, None), ("medium", 18.0, None), ("stiff", 18.0, None),
-        ("medium", 20.0, None), ("medium", 18.0, 12.0), ("stiff", 18.0, 12.0)]
+GRID = [("paper", 18.0, None), ("pursuit", 18.0, None), ("pursuit+I", 18.0, None), ("stiff", 18.0, None),
+        ("pursuit", 20.0, None), ("pursuit", 18.0, 12.0)]
 
 
 def candidate(lateral: str, target: float, turn: float | None) -> dict:
@@ -66,7 +69,8 @@ def main() -> None:
     out.with_suffix(".json").write_text(json.dumps(doc, indent=1) + "\n")
     lines = ["# Controller tuning (ground-truth affordances, town01 dense)", "",
              f"Command: `{doc['command']}` ({doc['seconds']:.0f} s). Longitudinal PID (km/h): "
-             f"{BASE['longitudinal']}. Lateral PID: P and D on psi (rad), I on the lateral drift (m).", "",
+             f"{BASE['longitudinal']}. Lateral PID on psi (rad), the angle to the route point 5 m ahead "
+             "(I held while the car stands).", "",
              "| lateral | Kp | Ki | Kd | target km/h | turn km/h | success % | T.L. % | failures | completion % |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for i, r in enumerate(rows):

@@ -3,11 +3,13 @@
 Episode seeds come from (seed, route, repetition) alone, so results do not depend on the
 number of workers or the order episodes finish in. The weather does not enter the seed:
 it changes only what cameras see, so the train and new weather sets face the same
-traffic, and an agent that ignores the cameras scores the same under both. Weathers
-cycle over the routes (route i, repetition r gets weather (i + r) mod the set's size).
-So an episode of an agent without cameras (the ground-truth driver) is driven once and
-copied to every weather that asks for it (the copies' ``wall_s`` and ``cpu_s`` are 0):
-the whole ground-truth benchmark costs what its training-weather half does.
+traffic, and an agent that ignores the cameras scores the same under both. As in
+NoCrash, every route is driven under every weather of the set (25 routes x 4 training
+weathers, 25 x 2 new ones); ``weathers_per_route="one"`` cycles the weathers over the
+routes instead (route i, repetition r gets weather (i + r) mod the set's size), for
+quick checks. So an episode of an agent without cameras (the ground-truth driver) is
+driven once and copied to every weather that asks for it (the copies' ``wall_s`` and
+``cpu_s`` are 0): the whole ground-truth benchmark costs one weather's episodes.
 """
 
 from __future__ import annotations
@@ -21,9 +23,12 @@ from arl.config import ConfigError
 from arl.drive.episode import Episode, make_env, run_episode
 from arl.drive.routes import route_spec
 from arl.sim.envs import WEATHER_SETS
+from arl.sim.labels import LOOKAHEAD_M
 from arl.sim.scene import WEATHERS
+from arl.sim.world import check_lookahead
 
 TRAFFIC = ("empty", "regular", "dense")
+WEATHERS_PER_ROUTE = ("all", "one")
 
 
 @dataclass
@@ -40,6 +45,8 @@ class Task:
     video_dir: str | None = None
     max_route_m: float | None = None  # cut routes short (tests, training checks)
     max_steps: int | None = None  # and episodes (a cut episode is a timeout)
+    weathers_per_route: str = "all"  # NoCrash's; "one" cycles the weathers over the routes
+    lookahead_m: float = LOOKAHEAD_M  # how far ahead the route point of psi lies
 
     def weathers(self) -> tuple[str, ...]:
         if self.weather in WEATHER_SETS:
@@ -51,8 +58,11 @@ class Task:
     def episodes(self) -> list[tuple[int, int, str, int]]:
         """(route, repetition, weather, seed) of every episode."""
         ws = self.weathers()
-        return [(r, k, ws[(r + k) % len(ws)], episode_seed(self.seed, r, k))
-                for k in range(self.repetitions) for r in self.routes]
+        if self.weathers_per_route == "one":
+            return [(r, k, ws[(r + k) % len(ws)], episode_seed(self.seed, r, k))
+                    for k in range(self.repetitions) for r in self.routes]
+        return [(r, k, w, episode_seed(self.seed, r, k)) for k in range(self.repetitions) for r in self.routes
+                for w in ws]
 
 
 def episode_seed(seed: int, route: int, repetition: int) -> int:
@@ -88,9 +98,9 @@ def _worker_state(task: Task):
     sensors = list(agent.sensors)
     if task.video_dir is not None:
         sensors += [s for s in ("central", "bev") if s not in sensors]
-    ekey = (task.town, task.traffic, tuple(sensors), task.max_steps)
+    ekey = (task.town, task.traffic, tuple(sensors), task.max_steps, task.lookahead_m)
     if ekey not in _ENVS:
-        _ENVS[ekey] = make_env(task.town, task.traffic, sensors, task.max_steps)
+        _ENVS[ekey] = make_env(task.town, task.traffic, sensors, task.max_steps, task.lookahead_m)
     return _ENVS[ekey], agent
 
 
@@ -121,6 +131,10 @@ def check_task(task: Task) -> None:
         raise ConfigError(f"traffic: '{task.traffic}' is not one of {', '.join(TRAFFIC)}")
     if task.repetitions < 1:
         raise ConfigError(f"repetitions: must be at least 1, not {task.repetitions}")
+    if task.weathers_per_route not in WEATHERS_PER_ROUTE:
+        raise ConfigError(f"weathers_per_route: '{task.weathers_per_route}' is not one of "
+                          f"{', '.join(WEATHERS_PER_ROUTE)}")
+    check_lookahead(task.lookahead_m)
     task.weathers()
 
 
@@ -171,7 +185,8 @@ def run_tasks(tasks: list[Task], workers: int = 1, progress: bool = False) -> li
         bar.close()
     for i, weather, key in copies:
         results[i].append(replace(driven[key], weather=weather, wall_s=0.0, cpu_s=0.0))
-    return [sorted(r, key=lambda e: (e.repetition, e.route)) for r in results]
+    return [sorted(r, key=lambda e: (e.repetition, e.route, t.weathers().index(e.weather)))
+            for r, t in zip(results, tasks)]
 
 
 def _blind_key(task: Task, episode: tuple) -> tuple | None:
@@ -179,7 +194,8 @@ def _blind_key(task: Task, episode: tuple) -> tuple | None:
     if task.video_dir is not None or list(_agent(task).sensors):
         return None
     route, repetition, _, seed = episode
-    return (repr(task.agent), task.town, task.traffic, task.max_route_m, task.max_steps, route, repetition, seed)
+    return (repr(task.agent), task.town, task.traffic, task.max_route_m, task.max_steps, task.lookahead_m, route,
+            repetition, seed)
 
 
 def _indexed(job: tuple[int, tuple]) -> tuple[int, Episode]:

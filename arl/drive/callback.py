@@ -30,7 +30,7 @@ class DrivingEvalCallback(L.Callback):
             raise ConfigError(f"callbacks.driving.every_n_steps: must be at least 1, not {every_n_steps}")
         self.every_n_steps = every_n_steps
         self.task = Task(agent={}, town=town, traffic=traffic, weather=weather, routes=select_routes(town, routes),
-                         seed=seed, max_route_m=max_route_m, max_steps=max_steps)
+                         seed=seed, max_route_m=max_route_m, max_steps=max_steps, weathers_per_route="one")
         self.env = None
         self.history: list[dict] = []
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 import time
 from dataclasses import asdict, dataclass
 
+from arl.sim.labels import LOOKAHEAD_M
+
 OUTCOMES = ("success", "collision_vehicle", "collision_pedestrian", "collision_static", "timeout", "off_route")
 OFF_ROUTE_M = 30.0
 TIMEOUT_S_PER_M = 0.8
@@ -43,12 +45,14 @@ class Episode:
         return asdict(self)
 
 
-def make_env(town: str, traffic: str, sensors=(), max_steps: int | None = None):
-    """``max_steps`` cuts episodes short (counted as timeouts): quick checks only."""
+def make_env(town: str, traffic: str, sensors=(), max_steps: int | None = None, lookahead_m: float = LOOKAHEAD_M):
+    """``max_steps`` cuts episodes short (counted as timeouts): quick checks only;
+    ``lookahead_m``: how far ahead lies the route point that psi aims at."""
     from arl.sim.envs import TownEnv
 
     return TownEnv(town=town, traffic=traffic, sensors=list(sensors), terminate_on_collision=True,
-                   timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M, max_steps=max_steps)
+                   timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M, max_steps=max_steps,
+                   lookahead_m=lookahead_m)
 
 
 def outcome_of(labels: dict, truncated: bool) -> str:

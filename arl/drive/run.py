@@ -22,7 +22,8 @@ from arl.drive.routes import select_routes
 
 log = logging.getLogger("arl.drive")
 TOP_LEVEL = {"task", "agent", "affordances", "model_ckpt", "town", "traffic", "weather", "routes", "route",
-             "repetitions", "seed", "workers", "video", "progress", "out_dir", "max_route_m", "max_steps", "label"}
+             "repetitions", "seed", "workers", "video", "progress", "out_dir", "max_route_m", "max_steps", "label",
+             "weathers_per_route", "lookahead_m"}
 
 
 def _values(value) -> tuple[list, bool]:
@@ -47,7 +48,8 @@ def tasks_from_config(cfg: DictConfig, run_dir: Path) -> list[tuple[Path, Task]]
                                  repetitions=int(cfg.repetitions), seed=int(cfg.seed),
                                  video_dir=str(folder / "videos") if cfg.video else None,
                                  max_route_m=None if cfg.max_route_m is None else float(cfg.max_route_m),
-                                 max_steps=None if cfg.max_steps is None else int(cfg.max_steps))))
+                                 max_steps=None if cfg.max_steps is None else int(cfg.max_steps),
+                                 weathers_per_route=str(cfg.weathers_per_route), lookahead_m=cfg.lookahead_m)))
     return out
 
 
@@ -66,7 +68,8 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
         meta = {"town": task.town, "traffic": task.traffic, "weather": task.weather,
                 "weathers": list(task.weathers()), "agent": task.agent, "routes": task.routes,
                 "repetitions": task.repetitions, "seed": task.seed, "max_route_m": task.max_route_m,
-                "max_steps": task.max_steps, "label": cfg.label}
+                "max_steps": task.max_steps, "weathers_per_route": task.weathers_per_route,
+                "lookahead_m": task.lookahead_m, "label": cfg.label}
         res = write_run(folder, eps, meta)
         results.append(res)
         log.info("%s %s %s: success %.1f %%, red lights %.1f %%, %d episodes -> %s", task.town, task.traffic,

@@ -3,7 +3,7 @@
 name: affordances
 affordances: ${affordances}
 model_ckpt: ${model_ckpt}
-lateral: {kp: 3.0, ki: 2.0, kd: 0.1, i_limit: 3.0}      # on psi (rad); I on the lateral drift (m)
+lateral: {kp: 2.0, ki: 0.0, kd: 0.1, i_limit: 1.0}      # on psi (rad), the angle to the route point 5 m ahead
 longitudinal: {kp: 0.1, ki: 0.05, kd: 0.0, i_limit: 2.0} # on the speed error (km/h)
 target_speed_kmh: 18.0  # the paper's 20 km/h cannot stop for a red light seen 10 m from its pole
 overspeed_kmh: 2.0

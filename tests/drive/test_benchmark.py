@@ -11,6 +11,7 @@ from omegaconf import OmegaConf
 from arl.config import ConfigError, conf_dir
 from arl.drive.benchmark import Task, run_tasks
 from arl.drive.routes import ROUTES_PER_TOWN, select_routes, town_routes
+from arl.sim.scene import TRAIN_WEATHERS
 
 
 def test_routes_are_fixed_and_long():
@@ -26,9 +27,23 @@ def test_routes_are_fixed_and_long():
 def test_ground_truth_agent_succeeds_in_dense_traffic(gt_agent_cfg):
     task = Task(agent=gt_agent_cfg, town="town01", traffic="dense", routes=[0, 1, 2], max_route_m=150.0)
     (episodes,) = run_tasks([task])
-    assert [e.outcome for e in episodes] == ["success"] * 3
+    assert [e.outcome for e in episodes] == ["success"] * 12
     assert all(e.red_lights_crossed == 0 for e in episodes)
-    assert [e.weather for e in episodes] == ["clear_noon", "wet_noon", "hard_rain_noon"]  # weathers cycle
+    # NoCrash: every route under every weather of the set, in the set's order
+    assert [(e.route, e.weather) for e in episodes] == [(r, w) for r in range(3) for w in TRAIN_WEATHERS]
+
+
+def test_one_weather_per_route_cycles_the_set(gt_agent_cfg):
+    task = Task(agent=gt_agent_cfg, town="town01", traffic="empty", routes=[0, 1, 2], repetitions=2,
+                weathers_per_route="one")
+    assert [(r, k, w) for r, k, w, _ in task.episodes()] == [
+        (0, 0, "clear_noon"), (1, 0, "wet_noon"), (2, 0, "hard_rain_noon"),
+        (0, 1, "wet_noon"), (1, 1, "hard_rain_noon"), (2, 1, "clear_sunset")]
+    assert len(Task(agent=gt_agent_cfg, weather="new", routes=[0, 1, 2]).episodes()) == 6
+    with pytest.raises(ConfigError, match="weathers_per_route: 'some' is not one of all, one"):
+        run_tasks([Task(agent=gt_agent_cfg, weathers_per_route="some")])
+    with pytest.raises(ConfigError, match="lookahead_m: .* must be > 0 metres, not -2"):
+        run_tasks([Task(agent=gt_agent_cfg, lookahead_m=-2)])
 
 
 def test_results_do_not_depend_on_workers(gt_agent_cfg):
@@ -45,9 +60,11 @@ def test_a_camera_less_agent_drives_each_episode_once_for_both_weather_sets(gt_a
     tasks = [Task(agent=gt_agent_cfg, town="town02", traffic="regular", weather=w, routes=[3, 4], max_route_m=60.0)
              for w in ("train", "new")]
     train, new = run_tasks(tasks, workers=workers)
-    assert [e.weather for e in new] == ["soft_rain_sunset", "wet_sunset"]  # the new set's own weathers...
-    assert [(e.outcome, e.steps) for e in new] == [(e.outcome, e.steps) for e in train]  # ...on the same drive
-    assert all(e.cpu_s > 0 for e in train) and all(e.cpu_s == 0 for e in new)  # driven once, copied
+    assert [e.weather for e in new] == ["wet_sunset", "soft_rain_sunset"] * 2  # the new set's own weathers...
+    drive = {e.route: (e.outcome, e.steps) for e in train if e.cpu_s > 0}
+    assert sorted(drive) == [3, 4]  # ...each route driven once, the other five weathers copies of it
+    assert all((e.outcome, e.steps) == drive[e.route] for e in train + new)
+    assert sum(e.cpu_s == 0 for e in train + new) == 10
 
 
 def test_bad_routes_and_towns_are_named():
@@ -66,7 +83,7 @@ def test_results_files(tmp_path, gt_agent_cfg):
     cfg.pop("defaults")
     cfg.agent = gt_agent_cfg
     cfg.merge_with({"traffic": "empty", "routes": 2, "repetitions": 2, "workers": 1, "progress": False,
-                    "out_dir": str(tmp_path), "max_route_m": 60})
+                    "out_dir": str(tmp_path), "max_route_m": 60, "weathers_per_route": "one"})
     (res,) = run(cfg, tmp_path)
     saved = json.loads((tmp_path / "results.json").read_text())
     assert saved == json.loads(json.dumps(res))

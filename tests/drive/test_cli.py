@@ -78,3 +78,6 @@ def test_unknown_town_route_and_key_are_named(tmp_path):
     assert proc.returncode == 2 and "agent.lateral.kq: unknown key" in proc.stderr
     proc = run_cli("arl-drive", "+speed=3", f"out_dir={tmp_path / 'd'}", check=False)
     assert proc.returncode == 2 and "speed: unknown key" in proc.stderr
+    proc = run_cli("arl-drive", "lookahead_m=-1", f"out_dir={tmp_path / 'e'}", check=False)
+    assert proc.returncode == 2 and proc.stderr.strip().splitlines()[-1] == (
+        "error: lookahead_m: the look-ahead distance of psi must be > 0 metres, not -1")

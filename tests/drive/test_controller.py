@@ -26,11 +26,11 @@ def test_recovers_from_a_heading_offset_on_a_straight(empty_env, gt_agent_cfg):
     lane, s0, goal = route_spec("town01", 0)
     s0 = 5.0  # the start of a road lane: straight for tens of metres
     obs, info = env.reset(seed=0, options={"route": (lane, s0, goal)})
-    env.world.car.yaw -= 0.3  # nose 0.3 rad to the right of the lane
+    env.world.car.yaw -= 0.3  # nose 0.3 rad to the right of the lane: the route ahead lies left
     env.world.car.v = 5.0
     obs, _, _, _, info = env.step(np.zeros(3))
     psi0 = info["affordances"]["relative_angle"]
-    assert psi0 > 0.25
+    assert psi0 < -0.25
     agent.reset()
     worst = 0.0
     for _ in range(100):  # 5 s

@@ -9,8 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arl import registry
-from arl.drive.benchmark import Task, run_tasks
 
 TOOL = Path(__file__).parents[2] / "tools" / "psi_sensitivity.py"
 
@@ -23,48 +21,35 @@ def tool():
     return module
 
 
-@pytest.fixture(scope="module")
-def agent_cls(tool):
-    agents = registry.registry("agents")
-    agents.register("perturbed_psi_test", tool.PerturbedPsiAgent)
-    yield tool.PerturbedPsiAgent
-    agents.unregister("perturbed_psi_test")
-
-
 def _params(gt_agent_cfg):
     return {k: v for k, v in gt_agent_cfg.items() if k not in ("name", "affordances", "model_ckpt")}
 
 
-def test_bias_is_added_and_noise_repeats_per_episode(agent_cls, gt_agent_cfg):
-    info = {"affordances": {"relative_angle": 0.1, "pedestrian_hazard": 0, "vehicle_hazard": 0, "red_light": 0},
-            "labels": {"relative_angle": 0.1, "lookahead_angle": -0.3}}
-    biased = agent_cls(bias_deg=2.0, **_params(gt_agent_cfg))
+def test_bias_is_added_and_noise_repeats_per_episode(tool, gt_agent_cfg):
+    info = {"affordances": {"relative_angle": 0.1, "pedestrian_hazard": 0, "vehicle_hazard": 0, "red_light": 0}}
+    biased = tool.PerturbedPsiAgent(bias_deg=2.0, **_params(gt_agent_cfg))
     assert biased.sensors == [] and biased.affordances({}, info)["relative_angle"] == pytest.approx(
         0.1 + math.radians(2.0))
+    assert info["affordances"]["relative_angle"] == 0.1  # the truth is left alone
     draws = []
     for _ in range(2):
-        noisy = agent_cls(noise_deg=3.0, **_params(gt_agent_cfg))
+        noisy = tool.PerturbedPsiAgent(noise_deg=3.0, **_params(gt_agent_cfg))
         noisy.reset()
         draws.append([noisy.affordances({}, info)["relative_angle"] for _ in range(50)])
     assert draws[0] == draws[1]
-    lookahead = agent_cls(bias_deg=1.0, angle="lookahead_angle", **_params(gt_agent_cfg))
-    assert lookahead.affordances({}, info)["relative_angle"] == pytest.approx(-0.3 + math.radians(1.0))
-    with pytest.raises(ValueError, match="angle: 'yaw' is not one of relative_angle, lookahead_angle"):
-        agent_cls(angle="yaw", **_params(gt_agent_cfg))
     assert 0.5 * math.radians(3.0) < float(np.std(draws[0])) < 1.5 * math.radians(3.0)
 
 
-def test_a_biased_psi_drives_off_the_lane_and_a_biased_lookahead_does_not(agent_cls, gt_agent_cfg):
-    """The finding the tool reports: zero-mean noise is harmless, a constant bias on psi
-    is not, the same bias on the look-ahead angle is."""
-    tasks = [Task(agent={**_params(gt_agent_cfg), "name": "perturbed_psi_test", "bias_deg": b, "noise_deg": n,
-                         "angle": angle},
-                  town="town01", traffic="empty", weather="clear_noon", routes=[0], max_route_m=300.0)
-             for angle, b, n in (("relative_angle", 0.0, 3.0), ("relative_angle", 2.0, 0.0),
-                                 ("lookahead_angle", 2.0, 0.0))]
-    noisy, biased, lookahead = run_tasks(tasks, workers=1)
-    assert noisy[0].outcome == "success" and lookahead[0].outcome == "success"
-    assert biased[0].outcome in ("off_route", "collision_static") and biased[0].completion < 60
+def test_a_biased_psi_settles_beside_the_centre_line(tool, monkeypatch):
+    """The finding the tool reports: a bias on the angle to the point ahead moves the car
+    sideways by about 5 m * tan(bias), to the side the bias says the route lies on."""
+    monkeypatch.setattr(tool, "GRID", [(0.0, 0.0), (5.0, 0.0), (-5.0, 0.0), (0.0, 3.0)])
+    straight, right, left, noisy = tool.perturbed_driving("town01", "empty", routes=1, max_route_m=150.0)
+    assert all(r["success_rate"] == 100 for r in (straight, right, left, noisy))
+    shift = 5.0 * math.tan(math.radians(5.0))
+    assert abs(straight["mean_offset_m"]) < 0.1 and abs(noisy["mean_offset_m"]) < 0.1
+    assert right["mean_offset_m"] == pytest.approx(shift, abs=0.2) and left["mean_offset_m"] == pytest.approx(
+        -shift, abs=0.2)
 
 
 class StraightAhead:
