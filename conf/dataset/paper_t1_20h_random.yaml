@@ -6,5 +6,5 @@ episodes: 1440
 frames_per_episode: 1000
 weather: train
 cameras: [central, left, right]
-traffic: regular
+traffic: dense            # as the expert sets (the release holds no config of its random-policy set)
 episodes_per_shard: 4

@@ -6,5 +6,5 @@ episodes: 360
 frames_per_episode: 1000
 weather: train
 cameras: [central, left, right]
-traffic: regular
+traffic: dense            # as the original data sets (100 vehicles, 300 walkers there)
 episodes_per_shard: 4

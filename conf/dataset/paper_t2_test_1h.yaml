@@ -1,10 +1,7 @@
 # @package _global_
-# 1 h test set in the new town, all six weathers
+# The 1 h test set in the new town, built as the original's (dataset_dynamic_Town02_1Hour_valid):
+# 20 expert episodes of 3 minutes in the four training weathers, in dense traffic (the original:
+# 80 vehicles and 300 walkers; town02's dense preset is NoCrash's 70 and 300)
+defaults:
+  - paper_t1_test_1h
 town: town02
-policy: expert
-episodes: 72
-frames_per_episode: 1000
-weather: all
-cameras: [central]
-traffic: regular
-episodes_per_shard: 4
