@@ -9,11 +9,12 @@ from omegaconf import DictConfig
 from arl.config import ConfigError, check_keys
 from arl.data.format import CAMERAS
 from arl.sim.scene import TRAIN_WEATHERS, WEATHER_SETS, WEATHERS
+from arl.sim.world import check_lookahead
 
 POLICIES = ("expert", "random")
 TOP_LEVEL = {"stage", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
              "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
-             "out_dir", "dataset", "progress", "jaywalk_rate"}
+             "out_dir", "dataset", "progress", "jaywalk_rate", "lookahead_m"}
 # keys that do not change what is written: a resumed run may change them
 NOT_DATA = {"workers", "out_dir", "progress", "stage", "dataset"}
 
@@ -35,6 +36,7 @@ class CollectSpec:
     parts: int = 1
     route_min_m: float = 300.0
     jaywalk_rate: float = 0.01
+    lookahead_m: float = 5.0
     jpeg_quality: int = 90
     extra: dict = field(default_factory=dict)
 
@@ -79,4 +81,4 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
                        cameras=tuple(cfg.cameras), episodes_per_shard=int(cfg.episodes_per_shard),
                        seed=int(cfg.seed), part=int(cfg.part), parts=int(cfg.parts),
                        route_min_m=float(cfg.route_min_m), jaywalk_rate=float(cfg.jaywalk_rate),
-                       jpeg_quality=int(cfg.jpeg_quality))
+                       lookahead_m=check_lookahead(cfg.lookahead_m), jpeg_quality=int(cfg.jpeg_quality))
