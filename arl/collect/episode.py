@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from arl.collect.spec import CollectSpec
+from arl.data.format import meta_labels
 
 
 def episode_seed(seed: int, episode: int, restart: int = 0) -> int:
@@ -34,13 +35,13 @@ class Worker:
         self._env_key = None
 
     def env(self, spec: CollectSpec):
-        key = (spec.town, spec.traffic, spec.cameras, spec.route_min_m, spec.jaywalk_rate)
+        key = (spec.town, spec.traffic, spec.cameras, spec.route_min_m, spec.jaywalk_rate, spec.lookahead_m)
         if self._env is None or self._env_key != key:
             from arl.sim.envs import TownEnv
 
             self._env = TownEnv(town=spec.town, traffic=spec.traffic, sensors=list(spec.cameras),
                                 weather=list(spec.weathers), route_min_m=spec.route_min_m,
-                                jaywalk_rate=spec.jaywalk_rate)
+                                jaywalk_rate=spec.jaywalk_rate, lookahead_m=spec.lookahead_m)
             self._env_key = key
         return self._env
 
@@ -81,9 +82,7 @@ def drive_episode(worker: Worker, spec: CollectSpec, slot: int, restart: int, ma
                 "action": {"steer": steer, "throttle": throttle, "brake": brake},
                 "affordances": {k: (round(float(v), 6) if k == "relative_angle" else int(v))
                                 for k, v in info["affordances"].items()},
-                "collision": bool(labels["collision"]),
-                "collision_kinds": list(labels["collision_kinds"]),
-                "route_progress": round(labels["route_progress"], 5)}
+                "collision": bool(labels["collision"]), "labels": meta_labels(labels)}
         jpegs = {cam: simplejpeg.encode_jpeg(np.ascontiguousarray(obs[cam]), quality=spec.jpeg_quality,
                                              colorspace="RGB") for cam in spec.cameras}
         frames.append({"jpegs": jpegs, "meta": meta})

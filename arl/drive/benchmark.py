@@ -3,11 +3,13 @@
 Episode seeds come from (seed, route, repetition) alone, so results do not depend on the
 number of workers or the order episodes finish in. The weather does not enter the seed:
 it changes only what cameras see, so the train and new weather sets face the same
-traffic, and an agent that ignores the cameras scores the same under both. Weathers
-cycle over the routes (route i, repetition r gets weather (i + r) mod the set's size).
-So an episode of an agent without cameras (the ground-truth driver) is driven once and
-copied to every weather that asks for it (the copies' ``wall_s`` and ``cpu_s`` are 0):
-the whole ground-truth benchmark costs what its training-weather half does.
+traffic, and an agent that ignores the cameras scores the same under both. As in
+NoCrash, every route is driven under every weather of the set (25 routes x 4 training
+weathers, 25 x 2 new ones); ``weathers_per_route="one"`` cycles the weathers over the
+routes instead (route i, repetition r gets weather (i + r) mod the set's size), for
+quick checks. So an episode of an agent without cameras (the ground-truth driver) is
+driven once and copied to every weather that asks for it (the copies' ``wall_s`` and
+``cpu_s`` are 0): the whole ground-truth benchmark costs one weather's episodes.
 """
 
 from __future__ import annotations
@@ -20,7 +22,11 @@ import numpy as np
 from arl.config import ConfigError
 from arl.drive.episode import Episode, make_env, run_episode
 from arl.drive.routes import route_spec
+from arl.sim.labels import LOOKAHEAD_M
 from arl.sim.scene import TRAFFIC, WEATHER_SETS, WEATHERS
+from arl.sim.world import check_lookahead
+
+WEATHERS_PER_ROUTE = ("all", "one")
 
 
 @dataclass
@@ -37,6 +43,8 @@ class Condition:
     video_dir: str | None = None
     max_route_m: float | None = None  # cut routes short (tests, training checks)
     max_steps: int | None = None  # and episodes (a cut episode is a timeout)
+    weathers_per_route: str = "all"  # NoCrash's; "one" cycles the weathers over the routes
+    lookahead_m: float = LOOKAHEAD_M  # how far ahead the route point of psi lies
 
     def weathers(self) -> tuple[str, ...]:
         if self.weather in WEATHER_SETS:
@@ -49,8 +57,11 @@ class Condition:
     def episodes(self) -> list[tuple[int, int, str, int]]:
         """(route, repetition, weather, seed) of every episode."""
         ws = self.weathers()
-        return [(r, k, ws[(r + k) % len(ws)], episode_seed(self.seed, r, k))
-                for k in range(self.repetitions) for r in self.routes]
+        if self.weathers_per_route == "one":
+            return [(r, k, ws[(r + k) % len(ws)], episode_seed(self.seed, r, k))
+                    for k in range(self.repetitions) for r in self.routes]
+        return [(r, k, w, episode_seed(self.seed, r, k)) for k in range(self.repetitions) for r in self.routes
+                for w in ws]
 
 
 def episode_seed(seed: int, route: int, repetition: int) -> int:
@@ -90,9 +101,10 @@ class WorkerState:
         sensors = list(agent.sensors)
         if condition.video_dir is not None:
             sensors += [s for s in ("central", "bev") if s not in sensors]
-        key = (condition.town, condition.traffic, tuple(sensors), condition.max_steps)
+        key = (condition.town, condition.traffic, tuple(sensors), condition.max_steps, condition.lookahead_m)
         if key not in self.envs:
-            self.envs[key] = make_env(condition.town, condition.traffic, sensors, condition.max_steps)
+            self.envs[key] = make_env(condition.town, condition.traffic, sensors, condition.max_steps,
+                                      condition.lookahead_m)
         return self.envs[key], agent
 
     def drive(self, condition: Condition, episode: tuple) -> Episode:
@@ -133,6 +145,10 @@ def check_condition(condition: Condition) -> None:
         raise ConfigError(f"traffic: '{condition.traffic}' is not one of {', '.join(TRAFFIC)}")
     if condition.repetitions < 1:
         raise ConfigError(f"repetitions: must be at least 1, not {condition.repetitions}")
+    if condition.weathers_per_route not in WEATHERS_PER_ROUTE:
+        raise ConfigError(f"weathers_per_route: '{condition.weathers_per_route}' is not one of "
+                          f"{', '.join(WEATHERS_PER_ROUTE)}")
+    check_lookahead(condition.lookahead_m)
     condition.weathers()
 
 
@@ -184,7 +200,8 @@ def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool
         bar.close()
     for i, weather, key in copies:
         results[i].append(replace(driven[key], weather=weather, wall_s=0.0, cpu_s=0.0))
-    return [sorted(r, key=lambda e: (e.repetition, e.route)) for r in results]
+    return [sorted(r, key=lambda e: (e.repetition, e.route, c.weathers().index(e.weather)))
+            for r, c in zip(results, conditions)]
 
 
 def _blind_key(condition: Condition, episode: tuple, state: WorkerState) -> tuple | None:
@@ -193,4 +210,4 @@ def _blind_key(condition: Condition, episode: tuple, state: WorkerState) -> tupl
     if c.video_dir is not None or list(state.agent(c).sensors):
         return None
     route, repetition, _, seed = episode
-    return (repr(c.agent), c.town, c.traffic, c.max_route_m, c.max_steps, route, repetition, seed)
+    return (repr(c.agent), c.town, c.traffic, c.max_route_m, c.max_steps, c.lookahead_m, route, repetition, seed)

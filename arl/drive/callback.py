@@ -31,7 +31,7 @@ class DrivingEvalCallback(L.Callback):
         self.every_n_steps = every_n_steps
         self.condition = Condition(agent={}, town=town, traffic=traffic, weather=weather,
                                    routes=select_routes(town, routes), seed=seed, max_route_m=max_route_m,
-                                   max_steps=max_steps)
+                                   max_steps=max_steps, weathers_per_route="one")
         self.env = None
         self.history: list[dict] = []
 

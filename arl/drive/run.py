@@ -22,7 +22,8 @@ from arl.drive.routes import select_routes
 
 log = logging.getLogger("arl.drive")
 TOP_LEVEL = {"stage", "agent", "affordances", "model_ckpt", "town", "traffic", "weather", "routes", "route",
-             "repetitions", "seed", "workers", "video", "progress", "out_dir", "max_route_m", "max_steps", "label"}
+             "repetitions", "seed", "workers", "video", "progress", "out_dir", "max_route_m", "max_steps", "label",
+             "weathers_per_route", "lookahead_m"}
 
 
 def _values(value) -> tuple[list, bool]:
@@ -47,7 +48,9 @@ def conditions_from_config(cfg: DictConfig, run_dir: Path) -> list[tuple[Path, C
                                       repetitions=int(cfg.repetitions), seed=int(cfg.seed),
                                       video_dir=str(folder / "videos") if cfg.video else None,
                                       max_route_m=None if cfg.max_route_m is None else float(cfg.max_route_m),
-                                      max_steps=None if cfg.max_steps is None else int(cfg.max_steps))))
+                                      max_steps=None if cfg.max_steps is None else int(cfg.max_steps),
+                                      weathers_per_route=str(cfg.weathers_per_route),
+                                      lookahead_m=cfg.lookahead_m)))
     return out
 
 
@@ -66,7 +69,9 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
         meta = {"town": condition.town, "traffic": condition.traffic, "weather": condition.weather,
                 "weathers": list(condition.weathers()), "agent": condition.agent, "routes": condition.routes,
                 "repetitions": condition.repetitions, "seed": condition.seed,
-                "max_route_m": condition.max_route_m, "max_steps": condition.max_steps, "label": cfg.label}
+                "max_route_m": condition.max_route_m, "max_steps": condition.max_steps,
+                "weathers_per_route": condition.weathers_per_route, "lookahead_m": condition.lookahead_m,
+                "label": cfg.label}
         res = write_run(folder, eps, meta)
         results.append(res)
         log.info("%s %s %s: success %.1f %%, red lights %.1f %%, %d episodes -> %s", condition.town,
