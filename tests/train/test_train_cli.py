@@ -78,7 +78,10 @@ def test_unknown_objective_lists_installed(frames_data, tmp_path):
     for name in ("bc", "inverse", "forward", "stdim", "none", "imagenet"):
         assert name in proc.stderr
     proc = train(tmp_path / "run", frames_data, "objective.name=bcc", check=False)
-    assert "error: unknown objective 'bcc'; installed: bc, forward, imagenet, inverse, none, stdim" in proc.stderr
+    from arl.registry import registry
+
+    installed = ", ".join(registry("objectives").names())  # outside packages' too (contrib/arl-peers)
+    assert f"error: unknown objective 'bcc'; installed: {installed}" in proc.stderr
 
 
 def test_missing_data_folder_is_one_line(tmp_path):
