@@ -15,7 +15,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import check_keys
+from arl.config import ConfigError, check_keys
 from arl.experiment.runner import Runner
 from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, probe
 from arl.experiment.summary import Summary
@@ -26,6 +26,7 @@ TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain"
 # the sections of a recipe that are lists or maps of their own
 PRETRAIN_ROW = {"label", "objective", "dataset"}
 DRIVE = {"traffic", "conditions", "end_to_end"}
+PROBE = {"mode", "seeds", "inputs", "encoder_seeds"}
 
 
 def check_recipe(cfg: DictConfig) -> None:
@@ -34,6 +35,10 @@ def check_recipe(cfg: DictConfig) -> None:
         check_keys(row, PRETRAIN_ROW, f"pretrain[{i}].")
     if cfg.drive:
         check_keys(cfg.drive, DRIVE, "drive.")
+    if cfg.probe:
+        check_keys(cfg.probe, PROBE, "probe.")
+        if cfg.probe.get("encoder_seeds", "all") not in ("all", "first"):
+            raise ConfigError(f"probe.encoder_seeds: '{cfg.probe.encoder_seeds}' is not one of all, first")
 
 
 def run(cfg: DictConfig, out: Path) -> dict:

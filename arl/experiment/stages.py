@@ -57,14 +57,23 @@ def _args_hash(args: list[str]) -> str:
     return hashlib.sha256("\n".join(sorted(args)).encode()).hexdigest()[:10]
 
 
-def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, Path]:
-    """Encoders by row label; one arl-train multirun per pre-training dataset.
+def pretrain_seeds(cfg) -> list[int]:
+    """The pre-training seeds of this experiment: the scale's, or only its first where the
+    recipe drives (the paper drives one encoder per row)."""
+    seeds = [int(x) for x in cfg.scale.pretrain_seeds]
+    return seeds[:1] if cfg.probe and cfg.probe.get("encoder_seeds", "all") == "first" else seeds
+
+
+def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, dict[int, Path]]:
+    """Encoders by row label and pre-training seed; one arl-train multirun per dataset.
 
     Encoders live in ``pretrain_dir``, shared between experiments, in a folder named
-    after the dataset and a hash of the training arguments: Tables 1, 3 and 4 pre-train
-    the same encoders on the same data, and each is trained once.
+    after the dataset and a hash of the training arguments (the seed excluded), one
+    subfolder per objective and seed: Tables 1, 3 and 4 pre-train the same encoders on
+    the same data, and each is trained once.
     """
     s = cfg.scale
+    seeds = pretrain_seeds(cfg)
     encoders, todo, folders = {}, {}, {}
     for row in cfg.pretrain:
         if row.objective == "imagenet" and not s.imagenet:
@@ -77,34 +86,59 @@ def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, Path]:
                     f"++objective.lr_milestones=[{s.lr_halve_at}]"]
             folders[row.dataset] = (Path(cfg.pretrain_dir) / f"{datasets[row.dataset].name}_{_args_hash(args)}", args)
         folder, _ = folders[row.dataset]
-        encoders[row.label] = folder / row.objective / "encoder.pt"
-        if not encoders[row.label].exists() and row.objective not in todo.get(row.dataset, []):
-            todo.setdefault(row.dataset, []).append(row.objective)
-    for key, objectives in todo.items():
+        encoders[row.label] = {seed: folder / row.objective / f"seed{seed}" / "encoder.pt" for seed in seeds}
+        missing = tuple(seed for seed, path in encoders[row.label].items() if not path.exists())
+        if missing:
+            todo.setdefault((row.dataset, missing), []).append(row.objective)
+    for (key, missing), objectives in todo.items():
         folder, args = folders[key]
-        run(f"pretrain {key}", ["arl-train", "-m", f"objective={','.join(objectives)}", *args, f"out_dir={folder}",
-                                "hydra.sweep.subdir=${objective.name}", *_launcher(cfg)])
+        objectives = list(dict.fromkeys(objectives))
+        run(f"pretrain {key}", ["arl-train", "-m", f"objective={','.join(objectives)}",
+                                f"seed={','.join(map(str, missing))}", *args, f"out_dir={folder}",
+                                "hydra.sweep.subdir=${objective.name}/seed${seed}", *_launcher(cfg)])
     return encoders
 
 
-def probe(cfg, encoders: dict[str, Path], labelled: dict[str, Path], test: Path, run: Runner) -> dict[str, Path]:
-    """Probe runs by row name (one row per encoder and labelled set); seeds in subfolders."""
+def probe_seeds(cfg) -> list[int]:
+    """Probe seeds per encoder: the scale's where it sets them (one per encoder when it
+    pre-trains several), else the recipe's."""
+    seeds = cfg.scale.get("probe_seeds") or cfg.probe.seeds
+    return [int(x) for x in seeds]
+
+
+def probe_folder(cfg, row: str, encoder_seed: int) -> Path:
+    """probe/ROW/seedP with one pre-training seed; probe/ROW/encoder_seedE/seedP with several."""
+    folder = Path(cfg.out_dir) / "probe" / _folder_name(row)
+    return folder / f"encoder_seed{encoder_seed}" if len(pretrain_seeds(cfg)) > 1 else folder
+
+
+def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path,
+          run: Runner) -> dict[str, Path]:
+    """Probe runs by row name (one row per encoder and labelled set), the encoders' seeds
+    and the probe seeds in subfolders; each input set the recipe asks for (``joint``, the
+    paper's, and the ``image``-only control) is a row of its own."""
     s, p = cfg.scale, cfg.probe
+    inputs = list(p.get("inputs", ["joint"]))
     rows = {}
     for key, labels in labelled.items():
-        for label, ckpt in encoders.items():
-            row = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
-            folder = Path(cfg.out_dir) / "probe" / _folder_name(row)
-            rows[row] = folder
-            seeds = [seed for seed in p.seeds if not (folder / f"seed{seed}" / "metrics.json").exists()]
-            if not seeds:
-                continue
-            run(f"probe {row}", [
-                "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}", f"mode={p.mode}",
-                f"data.train={labels}", f"data.test={test}", f"steps={s.probe_steps[p.mode]}",
-                f"batch_size={s.probe_batch_size}", f"label={row}", f"trainer={s.trainer}",
-                f"data.num_workers={s.loader_workers}", f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}",
-                "progress=false", *_launcher(cfg)])
+        for label, ckpts in encoders.items():
+            for kind in inputs:
+                row = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
+                row = row if kind == "joint" else f"{row} image only"
+                rows[row] = Path(cfg.out_dir) / "probe" / _folder_name(row)
+                for encoder_seed, ckpt in ckpts.items():
+                    folder = probe_folder(cfg, row, encoder_seed)
+                    seeds = [x for x in probe_seeds(cfg) if not (folder / f"seed{x}" / "metrics.json").exists()]
+                    if not seeds:
+                        continue
+                    name = row if len(ckpts) == 1 else f"{row} encoder seed {encoder_seed}"
+                    run(f"probe {name}", [
+                        "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}",
+                        f"mode={p.mode}", *([] if kind == "joint" else [f"inputs={kind}"]),
+                        f"data.train={labels}", f"data.test={test}",
+                        f"steps={s.probe_steps[p.mode]}", f"batch_size={s.probe_batch_size}", f"label={row}",
+                        f"trainer={s.trainer}", f"data.num_workers={s.loader_workers}", f"out_dir={folder}",
+                        "hydra.sweep.subdir=seed${seed}", "progress=false", *_launcher(cfg)])
     return rows
 
 
@@ -112,12 +146,13 @@ def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> lis
     """(row name, arl-drive arguments): an affordance driver per fine-tuned probe run, and
     the end-to-end driver of a BC pre-training run when asked for."""
     agents = []
-    for row, folder in probes.items():
+    first_encoder, first_probe = pretrain_seeds(cfg)[0], probe_seeds(cfg)[0]
+    for row in probes:
         agents.append((row, ["agent=affordances", "affordances=model",
-                             f"model_ckpt={folder / f'seed{cfg.probe.seeds[0]}'}"]))
+                             f"model_ckpt={probe_folder(cfg, row, first_encoder) / f'seed{first_probe}'}"]))
     for extra in cfg.drive.get("end_to_end", []):
         agents.append((f"{extra} end_to_end", ["agent=end_to_end",
-                                               f"model_ckpt={Path(encoders[extra]).parent}"]))
+                                               f"model_ckpt={encoders[extra][first_encoder].parent}"]))
     return agents
 
 
@@ -134,7 +169,7 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
             run(f"drive {label} {cond.town} {cond.weather}", [
                 "arl-drive", "-m", f"traffic={','.join(d.traffic)}", *args, f"town={cond.town}",
                 f"weather={cond.weather}", f"routes={cfg.scale.routes}", f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
-                f"repetitions={cfg.scale.repetitions}",
+                f"repetitions={cfg.scale.repetitions}", f"weathers_per_route={cfg.scale.weathers_per_route}",
                 f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
                 "progress=false",
                 *_launcher(cfg)])

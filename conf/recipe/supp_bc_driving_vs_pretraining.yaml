@@ -8,7 +8,7 @@ pretrain:
   - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: ten_percent}
 test: test
-probe: {mode: finetune, seeds: [0]}
+probe: {mode: finetune, seeds: [0], encoder_seeds: first}   # the paper drives one encoder per row
 drive:
   traffic: [empty, regular, dense]
   conditions: [{town: town01, weather: train}, {town: town02, weather: new}]

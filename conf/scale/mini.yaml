@@ -5,6 +5,8 @@ encoder: tiny
 imagenet: false       # the tiny encoder has no ImageNet weights: that row is left out
 trainer: cpu
 pretrain_steps: 300
+pretrain_seeds: [0]   # one encoder per row; the recipe's probe seeds give the spread
+probe_seeds: null     # null: the recipe's (probe.seeds)
 lr_halve_at: 225      # at 3/4 of the schedule, as the paper's 75k of 100k
 batch_size: 64
 cameras: [central, left, right]
@@ -19,3 +21,4 @@ probe_batch_size: 120
 routes: 10
 max_route_m: 300     # routes cut at about 300 m: a model-driven CPU episode is then about 10 s
 repetitions: 1
+weathers_per_route: one   # weathers cycle over the routes (quick); the paper scale drives every weather

@@ -6,6 +6,8 @@ encoder: resnet34
 imagenet: true
 trainer: gpu
 pretrain_steps: 100000
+pretrain_seeds: [0, 1, 2]  # the paper repeats encoder and affordance training over 3 seeds
+probe_seeds: null          # null: the recipe's (probe.seeds)
 lr_halve_at: 75000
 batch_size: 120
 cameras: [central, left, right]
@@ -20,3 +22,4 @@ probe_batch_size: 120
 routes: 25
 max_route_m: null    # the whole route
 repetitions: 3
+weathers_per_route: all   # NoCrash: every route under every weather of the set

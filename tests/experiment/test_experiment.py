@@ -17,19 +17,19 @@ RECIPES = sorted(p.stem for p in (Path(conf_dir()) / "recipe").glob("*.yaml"))
 
 
 @pytest.mark.cli
-@pytest.mark.parametrize("scale", ["mini", "paper"])
+@pytest.mark.parametrize("scale", ["mini", "cpu", "paper"])
 @pytest.mark.parametrize("recipe", RECIPES)
 def test_recipe_composes_its_stages(recipe, scale, tmp_path):
     out = tmp_path / "exp"
     run_cli("arl-experiment", f"recipe={recipe}", f"scale={scale}", "dry_run=true",
             f"out_dir={out}", f"dataset_dir={tmp_path / 'data'}")
     commands = (out / "commands.log").read_text()
-    assert f"dataset={'mini_' if scale == 'mini' else 'paper_'}" in commands
+    assert f"dataset={scale}_" in commands
     assert "arl-train -m" in commands or "arl-drive -m" in commands
-    encoder = "tiny" if scale == "mini" else "resnet34"
+    encoder = "resnet34" if scale == "paper" else OmegaConf.load(Path(conf_dir()) / "scale" / f"{scale}.yaml").encoder
     if "arl-train" in commands:
         assert f"encoder={encoder}" in commands
-    if scale == "mini":
+    if scale != "paper":
         assert "objective=imagenet" not in commands.replace("objective=imagenet,", "")
 
 

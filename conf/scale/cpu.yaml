@@ -1,0 +1,27 @@
+# The scale between mini and paper that answers the paper's questions on 2 CPU cores:
+# the cpu_* twins of the paper's datasets (sizes in the same proportions), pre-training
+# until the training loss has plateaued, 3 pre-training seeds, every table within 3
+# hours of wall time (docs/results/README.md, "The cpu scale", says why each number).
+name: cpu
+prefix: cpu_
+encoder: tiny
+imagenet: false       # the CPU encoder has no ImageNet weights: that row is left out
+trainer: cpu
+pretrain_steps: 6000
+pretrain_seeds: [0, 1, 2]  # the spread over pre-training, which is what the tables compare
+probe_seeds: [0]      # one probe per encoder: a linear probe on frozen features barely varies with its seed
+lr_halve_at: 4500     # at 3/4 of the schedule, as the paper's 75k of 100k
+batch_size: 64
+cameras: [central, left, right]
+loader_workers: 1
+labels:               # labelled frames, the same for every table: 2,880 (0.04 h) is 1:50 of
+  one_percent: 0.04h  # cpu_t1_50h (the paper's 1 % is 1:100), 14,400 (0.2 h) 1:10 of it
+  ten_percent: 0.2h   # (the paper's 10 %)
+  half_hour: 0.04h    # Table 4's 0.5 h and 5 h of labels: 1 % and 10 % of the 50 h set
+  five_hours: 0.2h
+probe_steps: {linear: 20000, finetune: 4000}
+probe_batch_size: 120
+routes: 25
+max_route_m: 300      # routes cut at about 300 m: a model-driven CPU episode is then about 10 s
+repetitions: 1
+weathers_per_route: one   # weathers cycle over the routes (25 x 3 traffic levels per town), not 25 x 4 x 3

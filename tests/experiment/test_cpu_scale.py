@@ -1,0 +1,76 @@
+"""The cpu scale: its dataset twins keep the paper's proportions, Tables 1 and 2 pre-train
+three seeds per objective and probe each, the driving tables drive one encoder per row."""
+
+import re
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from arl.config import conf_dir
+
+from cli_helpers import run_cli
+
+FPS = 20
+
+
+def preset(name: str):
+    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
+        return compose("collect", overrides=[f"dataset={name}"])
+
+
+def frames(name: str) -> int:
+    cfg = preset(name)
+    return cfg.episodes * cfg.frames_per_episode
+
+
+def test_cpu_presets_compose_as_twins_of_the_paper_sets():
+    for name in ("t1_50h", "t1_20h", "t1_20h_random", "t1_5h", "t1_test_1h", "t2_test_1h"):
+        cpu, paper = preset(f"cpu_{name}"), preset(f"paper_{name}")
+        for key in ("town", "policy", "traffic", "weather", "cameras"):
+            assert cpu[key] == paper[key], (name, key)
+    # 50 h : 20 h : 5 h as in the paper, the random set as large as the expert 20 h one
+    assert frames("cpu_t1_50h") == 10 * frames("cpu_t1_5h") == 2.5 * frames("cpu_t1_20h")
+    assert frames("cpu_t1_20h_random") == frames("cpu_t1_20h")
+
+
+def test_cpu_labels_keep_the_stated_proportions():
+    scale = OmegaConf.load(Path(conf_dir()) / "scale" / "cpu.yaml")
+    hours = {k: float(str(v).removesuffix("h")) for k, v in scale.labels.items()}
+    unlabelled = frames("cpu_t1_50h")
+    assert unlabelled / (hours["one_percent"] * 3600 * FPS) == pytest.approx(50)   # the paper's 100 : 1
+    assert unlabelled / (hours["ten_percent"] * 3600 * FPS) == pytest.approx(10)   # and 10 : 1
+    assert hours["half_hour"] == hours["one_percent"] and hours["five_hours"] == hours["ten_percent"]
+    assert scale.lr_halve_at == 0.75 * scale.pretrain_steps
+
+
+def _commands(recipe: str, tmp_path) -> list[str]:
+    out = tmp_path / recipe
+    run_cli("arl-experiment", f"recipe={recipe}", "scale=cpu", "dry_run=true", f"out_dir={out}",
+            f"dataset_dir={tmp_path / 'data'}", f"pretrain_dir={tmp_path / 'enc'}")
+    return (out / "commands.log").read_text().splitlines()
+
+
+@pytest.mark.cli
+def test_table1_at_cpu_scale_pretrains_three_seeds_per_objective_and_probes_each(tmp_path):
+    lines = _commands("table1_linear_probe", tmp_path)
+    (train,) = [x for x in lines if x.startswith("arl-train")]
+    assert "seed=0,1,2" in train and "objective=none,stdim,forward,inverse,bc" in train
+    probes = [x for x in lines if x.startswith("arl-probe")]
+    for objective in ("none", "stdim", "forward", "inverse", "bc"):
+        for seed in range(3):
+            ckpt = f"/{objective}/seed{seed}/encoder.pt"
+            joint = [x for x in probes if ckpt in x and "inputs=image" not in x]
+            image = [x for x in probes if ckpt in x and "inputs=image" in x]
+            assert len(joint) == len(image) == 1, (objective, seed)  # each encoder probed, and its control
+            assert re.search(r"-m seed=0 ", joint[0])
+
+
+@pytest.mark.cli
+def test_driving_tables_drive_one_encoder_per_row(tmp_path):
+    lines = _commands("table3_driving", tmp_path)
+    (train,) = [x for x in lines if x.startswith("arl-train")]
+    assert "seed=0 " in train
+    drives = [x for x in lines if x.startswith("arl-drive")]
+    assert drives and all("/encoder_seed" not in x and "weathers_per_route=one" in x for x in drives)
