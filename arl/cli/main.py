@@ -102,6 +102,12 @@ def _attention(args) -> None:
     print(f"wrote {out}")
 
 
+def _findings(args) -> None:
+    from arl.report.findings import write
+
+    print(write(args.experiments, args.scale, args.out, args.ground_truth), end="")
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="arl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -120,6 +126,13 @@ def parser() -> argparse.ArgumentParser:
     att.add_argument("--stage", default="layer3", help="encoder stage (the paper: ResNet's third)")
     att.add_argument("--labels", nargs="+", help="row names (default: the encoders' pre-training)")
     att.set_defaults(func=_attention)
+
+    fnd = sub.add_parser("findings", help="the paper's claims tested on experiment folders (docs/results/findings.md)")
+    fnd.add_argument("--experiments", default="runs/experiments", help="the folder of the arl-experiment folders")
+    fnd.add_argument("--scale", default="cpu")
+    fnd.add_argument("--ground-truth", help="an arl-drive folder of the ground-truth benchmark (claim f)")
+    fnd.add_argument("--out", default="findings.md")
+    fnd.set_defaults(func=_findings)
 
     data = sub.add_parser("data", help="dataset tools")
     dsub = data.add_subparsers(dest="data_command", required=True)

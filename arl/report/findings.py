@@ -1,0 +1,336 @@
+"""``docs/results/findings.md``: each of the paper's claims, tested on run folders.
+
+A verdict is computed from the runs, never typed in. Every claim is a set of pairwise
+comparisons, each a test:
+
+- probe tables (linear probes, several pre-training seeds per row): a two-sided Welch
+  t-test over the runs of the two rows (one run per pre-training seed), at ``ALPHA``;
+- driving tables (one encoder per row, the paper drives one): Fisher's exact test on the
+  episodes, successes out of episodes (and red lights crossed out of lights passed).
+
+A comparison is *for* the claim (significantly in its direction), *against* it
+(significantly the other way) or *neither*. A claim **holds** when at least half of its
+comparisons are for it and none against; it **does not hold** when more are against it
+than for it; otherwise the runs **cannot tell**. So "holds" needs differences larger than
+the spread over seeds, and a claim the runs contradict is reported as not holding.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ALPHA = 0.05
+REGIMES = ("left", "straight", "right")
+PROBE_TEST = f"two-sided Welch t-test over pre-training seeds, alpha {ALPHA}"
+DRIVE_TEST = f"Fisher's exact test over episodes, alpha {ALPHA}"
+
+
+@dataclass
+class Comparison:
+    """``a`` against ``b`` on one metric; ``for_claim`` when the claim says ``a`` is better."""
+
+    metric: str
+    a: str
+    b: str
+    a_values: list[float]
+    b_values: list[float]
+    lower_is_better: bool
+    p: float | None
+    test: str
+
+    @property
+    def outcome(self) -> str:
+        if self.p is None:
+            return "missing"
+        if self.p >= ALPHA:
+            return "neither"
+        a, b = statistics.fmean(self.a_values), statistics.fmean(self.b_values)
+        return "for" if (a < b) == self.lower_is_better else "against"
+
+    def line(self) -> str:
+        def stat(v):
+            if not v:
+                return "–"
+            sd = statistics.stdev(v) if len(v) > 1 else 0.0
+            return f"{statistics.fmean(v):.2f} ± {sd:.2f} (n={len(v)})"
+
+        p = "–" if self.p is None else f"{self.p:.3g}"
+        arrow = "lower is better" if self.lower_is_better else "higher is better"
+        return (f"| {self.metric} | {self.a} | {stat(self.a_values)} | {self.b} | {stat(self.b_values)} | "
+                f"{arrow} | {p} | {self.outcome} |")
+
+
+@dataclass
+class Finding:
+    key: str
+    claim: str
+    quote: str
+    source: str
+    comparisons: list[Comparison] = field(default_factory=list)
+    note: str = ""
+    fixed_verdict: str | None = None  # a claim that is a count, not a comparison (the ground truth)
+
+    @property
+    def verdict(self) -> str:
+        if self.fixed_verdict is not None:
+            return self.fixed_verdict
+        return verdict([c.outcome for c in self.comparisons])
+
+
+def verdict(outcomes: list[str]) -> str:
+    counted = [o for o in outcomes if o != "missing"]
+    n_for, n_against = counted.count("for"), counted.count("against")
+    if not counted:
+        return "cannot tell"
+    if n_against == 0 and n_for > 0 and 2 * n_for >= len(counted):
+        return "holds"
+    if n_against > n_for:
+        return "does not hold"
+    return "cannot tell"
+
+
+# ---- the tests
+
+
+def welch_p(a: list[float], b: list[float]) -> float | None:
+    """Two-sided Welch t-test p-value; None when either side has fewer than two runs."""
+    from scipy import stats
+
+    if len(a) < 2 or len(b) < 2:
+        return None
+    if statistics.pstdev(a) == 0 and statistics.pstdev(b) == 0:
+        return 1.0 if statistics.fmean(a) == statistics.fmean(b) else 0.0
+    return float(stats.ttest_ind(a, b, equal_var=False).pvalue)
+
+
+def fisher_p(k_a: int, n_a: int, k_b: int, n_b: int) -> float | None:
+    from scipy import stats
+
+    if n_a == 0 or n_b == 0:
+        return None
+    return float(stats.fisher_exact([[k_a, n_a - k_a], [k_b, n_b - k_b]]).pvalue)
+
+
+# ---- reading the runs
+
+
+def probe_rows(folder: Path) -> dict[str, list[dict]]:
+    """Row label -> the metrics.json of each of its runs (an experiment's probe/ folder)."""
+    from arl.report.probes import find_runs
+
+    rows: dict[str, list[dict]] = {}
+    if not folder.exists():
+        return rows
+    for run in find_runs([folder]):
+        label = json.loads((run / "probe.json").read_text())["label"]
+        rows.setdefault(label, []).append(json.loads((run / "metrics.json").read_text()))
+    return rows
+
+
+def metric_values(runs: list[dict], metric: str) -> list[float]:
+    """One value per run: ``<affordance>.f1`` (x100), ``<affordance>.<regime>`` (MAE in
+    degrees) or ``<affordance>.regimes`` (the mean of the regimes that have frames)."""
+    name, part = metric.split(".")
+    out = []
+    for m in runs:
+        if name not in m:
+            continue
+        if part == "f1":
+            v = m[name].get("f1")
+            v = None if v is None else 100.0 * v
+        elif part == "regimes":
+            parts = [m[name]["mae_deg"].get(r) for r in REGIMES]
+            parts = [x for x in parts if x is not None and not math.isnan(x)]
+            v = statistics.fmean(parts) if parts else None
+        else:
+            v = m[name]["mae_deg"].get(part)
+        if v is not None and not math.isnan(v):
+            out.append(float(v))
+    return out
+
+
+def drive_rows(folder: Path) -> dict[str, dict[tuple[str, str], dict]]:
+    """Row label -> (condition "town weather", traffic) -> results.json (an experiment's drive/ folder)."""
+    from arl.drive.report import technique
+
+    rows: dict = {}
+    if not folder.exists():
+        return rows
+    for path in sorted(folder.rglob("results.json")):
+        r = json.loads(path.read_text())
+        rows.setdefault(technique(r), {})[(f"{r['town']} {r['weather']}", r["traffic"])] = r
+    return rows
+
+
+def _successes(results: list[dict]) -> tuple[int, int]:
+    return sum(r["outcomes"]["success"] for r in results), sum(r["episodes"] for r in results)
+
+
+def _red(results: list[dict]) -> tuple[int, int]:
+    return sum(r["red_lights_crossed"] for r in results), sum(r["lights_passed"] for r in results)
+
+
+# ---- the comparisons
+
+
+def probe_comparison(rows: dict[str, list[dict]], metric: str, a: str, b: str) -> Comparison:
+    av, bv = metric_values(rows.get(a, []), metric), metric_values(rows.get(b, []), metric)
+    lower = not metric.endswith(".f1")
+    return Comparison(metric, a, b, av, bv, lower, welch_p(av, bv), PROBE_TEST)
+
+
+def drive_comparison(rows: dict, a: str, b: str, metric: str, select) -> Comparison:
+    """``metric``: ``success`` (higher is better) or ``red_light`` (crossed/passed, lower is
+    better), over the (condition, traffic) cells that ``select`` keeps."""
+    ra = [r for key, r in rows.get(a, {}).items() if select(*key)]
+    rb = [r for key, r in rows.get(b, {}).items() if select(*key)]
+    count = _successes if metric == "success" else _red
+    (ka, na), (kb, nb) = count(ra), count(rb)
+    lower = metric == "red_light"
+    # the values shown are per-episode (or per-light) rates in %, their test is on the counts
+    av = [100.0 * ka / na] if na else []
+    bv = [100.0 * kb / nb] if nb else []
+    return Comparison(f"{metric} %", a, b, av, bv, lower, fisher_p(ka, na, kb, nb), DRIVE_TEST)
+
+
+ACTION = ("forward", "inverse", "bc")
+
+
+def psi_finding(table1: dict[str, list[dict]]) -> Finding:
+    f = Finding("a", "BC, inverse and forward pre-training beat no pre-training and ST-DIM on ψ in the new town",
+                "the action-based pre-training is mostly beneficial to help on reliably estimating the vehicle's "
+                "relative angle with respect to the road ... ST-DIM ... results on very poorly relative angle "
+                "estimations", "Table 1 (linear probes, test in town02)")
+    f.comparisons = [probe_comparison(table1, "relative_angle.regimes", a, b) for a in ACTION for b in ("none", "stdim")]
+    f.note = "ψ: the mean MAE (degrees) of the left, straight and right regimes of each run."
+    return f
+
+
+def hazard_finding(table1: dict[str, list[dict]]) -> Finding:
+    f = Finding("b", "BC and inverse are best on vehicle hazard and red light",
+                "the action-based pre-training (Forward/Inverse/BC) outperforms all the other reported "
+                "pre-training strategies", "Table 1 (linear probes, test in town02)")
+    f.comparisons = [probe_comparison(table1, f"{aff}.f1", a, b) for aff in ("vehicle_hazard", "red_light")
+                     for a in ("bc", "inverse") for b in ("none", "stdim", "forward")]
+    return f
+
+
+def expert_finding(table2: dict[str, list[dict]]) -> Finding:
+    f = Finding("c", "Expert data beats random data for inverse and forward",
+                "there is a lot more benefit for representation learning obtained from the expert action "
+                "information than from random action", "Table 2 (20 h of expert against 20 h of random driving)")
+    metrics = ("pedestrian_hazard.f1", "vehicle_hazard.f1", "red_light.f1", "relative_angle.regimes")
+    f.comparisons = [probe_comparison(table2, m, a, f"{a} random") for a in ("inverse", "forward") for m in metrics]
+    return f
+
+
+def bc_driving_finding(supp: dict) -> Finding:
+    f = Finding("d", "BC pre-training with affordances drives better than BC end to end, above all at red lights",
+                "our model (BC pre-training) is able to greatly outperform the end-to-end driving results (BC "
+                "driving). This difference is expressive [...] on red traffic lights",
+                "Supplementary: BC driving against BC pre-training")
+    conds = sorted({key for row in supp.values() for key in row})
+    f.comparisons = [drive_comparison(supp, "bc", "bc end_to_end", "success", lambda c, t, k=key: (c, t) == k)
+                     for key in conds]
+    towns = sorted({c for c, _ in conds})
+    f.comparisons += [drive_comparison(supp, "bc", "bc end_to_end", "red_light", lambda c, t, w=town: c == w)
+                      for town in towns]
+    for cmp, key in zip(f.comparisons, [*conds, *towns]):
+        cmp.metric = f"{cmp.metric} {' '.join(key) if isinstance(key, tuple) else key}"
+    return f
+
+
+def data_amount_finding(table4: dict) -> Finding:
+    f = Finding("e", "More pre-training data drives better, most in the new town",
+                "We observe a clear correlation between performance improvement and the quantity of action-based "
+                "supervised data", "Table 4 (BC pre-training data against labelled data)")
+    towns = sorted({c for row in table4.values() for c, _ in row})
+    labels = sorted({row.split(", ")[0] for row in table4 if ", " in row})
+    gains = []
+    for lab in labels:
+        for town in towns:
+            cmp = drive_comparison(table4, f"{lab}, 50 h data", f"{lab}, no data", "success",
+                                   lambda c, t, w=town: c == w)
+            cmp.metric = f"success % {town} ({lab})"
+            f.comparisons.append(cmp)
+            if cmp.a_values and cmp.b_values:
+                gains.append((town, lab, cmp.a_values[0] - cmp.b_values[0]))
+    if gains:
+        f.note = "Gain of 50 h over no pre-training data (success points): " + "; ".join(
+            f"{town} with {lab}: {g:+.1f}" for town, lab, g in gains) + "."
+    return f
+
+
+def ground_truth_finding(results: list[dict]) -> Finding:
+    dense = [r for r in results if r["town"] == "town01" and r["traffic"] == "dense"]
+    k, n = _successes(dense)
+    f = Finding("f", "Ground-truth affordances with the PID drive town01 dense without failure",
+                "tune with ground-truth affordances until Town 1 dense traffic drives without a failure "
+                "(the paper's rule for its controller)", "the ground-truth benchmark")
+    f.fixed_verdict = "cannot tell" if n == 0 else ("holds" if k == n else "does not hold")
+    f.note = f"town01 dense: {k} of {n} episodes succeeded." if n else "no town01 dense run found."
+    return f
+
+
+PEERS = ("aco", "ego_motion")
+
+
+def peers_finding(table1: dict[str, list[dict]]) -> Finding | None:
+    if not any(p in table1 for p in PEERS):
+        return None
+    f = Finding("g", "The later peers (ACO, PPGeo-style ego-motion) beat BC and inverse",
+                "ACO and PPGeo each report beating earlier pre-training on their own benchmarks",
+                "Table 1 with the arl-peers rows (contrib/arl-peers)")
+    metrics = ("vehicle_hazard.f1", "red_light.f1", "relative_angle.regimes")
+    f.comparisons = [probe_comparison(table1, m, a, b) for a in PEERS if a in table1
+                     for b in ("bc", "inverse") for m in metrics]
+    return f
+
+
+# ---- the page
+
+
+def findings(experiments: Path, scale: str, ground_truth: Path | None) -> list[Finding]:
+    def exp(name: str) -> Path:
+        return Path(experiments) / f"{name}_{scale}"
+
+    table1 = probe_rows(exp("table1_linear_probe") / "probe")
+    out = [psi_finding(table1), hazard_finding(table1),
+           expert_finding(probe_rows(exp("table2_random_vs_expert") / "probe")),
+           bc_driving_finding(drive_rows(exp("supp_bc_driving_vs_pretraining") / "drive")),
+           data_amount_finding(drive_rows(exp("table4_data_ablation") / "drive"))]
+    gt = [json.loads(p.read_text()) for p in sorted(Path(ground_truth).rglob("results.json"))] if ground_truth else []
+    out.append(ground_truth_finding(gt))
+    peers = peers_finding(table1)
+    return out + ([peers] if peers else [])
+
+
+def to_markdown(items: list[Finding], scale: str) -> str:
+    lines = [f"# The paper's findings on ARL-Town, {scale} scale", "",
+             "Written by `arl findings` from the run folders (see arl/report/findings.py for the rule): a",
+             "comparison counts for a claim when it is significant in the claim's direction; a claim holds",
+             "when at least half of its comparisons are for it and none against it, does not hold when more",
+             "are against it than for it, and otherwise the runs cannot tell.", "",
+             "| | claim | verdict |", "|---|---|---|"]
+    lines += [f"| ({f.key}) | {f.claim} | **{f.verdict}** |" for f in items]
+    for f in items:
+        lines += ["", f"## ({f.key}) {f.claim}: {f.verdict}", "", f"> {f.quote}", "", f"From {f.source}."]
+        if f.comparisons:
+            tests = sorted({c.test for c in f.comparisons})
+            lines += [f"Test: {', '.join(tests)}.", "",
+                      "| metric | row | mean ± std | against | mean ± std | | p | outcome |",
+                      "|---|---|---|---|---|---|---|---|"]
+            lines += [c.line() for c in f.comparisons]
+        if f.note:
+            lines += ["", f.note]
+    return "\n".join(lines) + "\n"
+
+
+def write(experiments: Path, scale: str, out: Path, ground_truth: Path | None = None) -> str:
+    text = to_markdown(findings(experiments, scale, ground_truth), scale)
+    Path(out).write_text(text)
+    return text

@@ -1,0 +1,111 @@
+"""findings.md's verdicts come from run folders: constructed metrics give known verdicts."""
+
+import json
+
+import pytest
+
+from arl.report import findings as F
+
+
+def probe_run(root, row: str, seed: int, *, psi: float, hv: float = 0.5, hr: float = 0.5, hp: float = 0.3):
+    run = root / "probe" / row / f"encoder_seed{seed}" / "seed0"
+    run.mkdir(parents=True)
+    (run / "probe.json").write_text(json.dumps({"label": row}))
+    (run / "metrics.json").write_text(json.dumps({
+        "pedestrian_hazard": {"f1": hp}, "vehicle_hazard": {"f1": hv}, "red_light": {"f1": hr},
+        "relative_angle": {"mae_deg": {"left": psi + 1, "straight": psi - 1, "right": None, "all": psi}}}))
+
+
+def drive_run(root, row: str, town: str, weather: str, traffic: str, success: int, episodes: int = 25,
+              crossed: int = 0, passed: int = 20):
+    run = root / "drive" / row / f"{town}_{weather}" / traffic
+    run.mkdir(parents=True)
+    run.joinpath("results.json").write_text(json.dumps({
+        "label": row, "town": town, "weather": weather, "traffic": traffic, "episodes": episodes,
+        "outcomes": {"success": success}, "red_lights_crossed": crossed, "lights_passed": passed}))
+
+
+def test_the_verdict_rule():
+    assert F.verdict(["for", "for", "neither"]) == "holds"
+    assert F.verdict(["for", "neither", "neither"]) == "cannot tell"   # less than half for it
+    assert F.verdict(["for", "for", "against"]) == "cannot tell"       # one against: not "holds"
+    assert F.verdict(["against", "against", "for"]) == "does not hold"
+    assert F.verdict(["missing"]) == F.verdict([]) == "cannot tell"
+
+
+def test_welch_needs_a_difference_larger_than_the_spread():
+    assert F.welch_p([1.0, 1.1, 0.9], [3.0, 3.1, 2.9]) < 0.01
+    assert F.welch_p([1.0, 2.0, 3.0], [1.5, 2.5, 3.5]) > 0.3
+    assert F.welch_p([1.0], [2.0, 3.0]) is None               # one seed: no test
+    assert F.welch_p([2.0, 2.0], [2.0, 2.0]) == 1.0
+
+
+@pytest.mark.parametrize("action_psi, verdict", [(2.0, "holds"), (9.0, "does not hold"), (5.0, "cannot tell")])
+def test_psi_claim_from_constructed_probe_runs(tmp_path, action_psi, verdict):
+    exp = tmp_path / "runs" / "table1_linear_probe_cpu"
+    jitter = (0.0, 0.1, -0.1)
+    for seed, j in enumerate(jitter):
+        probe_run(exp, "none", seed, psi=5.0 + j)
+        probe_run(exp, "stdim", seed, psi=5.0 - j)
+        for row in ("forward", "inverse", "bc"):
+            probe_run(exp, row, seed, psi=action_psi + (j if action_psi != 5.0 else 2 * j))
+    (found,) = [f for f in F.findings(tmp_path / "runs", "cpu", None) if f.key == "a"]
+    assert found.verdict == verdict
+    assert len(found.comparisons) == 6 and all(len(c.a_values) == 3 for c in found.comparisons)
+    # psi is the mean of the regimes with frames (right has none here): (psi+1 + psi-1) / 2
+    assert found.comparisons[0].a_values[0] == pytest.approx(action_psi)
+
+
+def test_hazard_claim_reads_f1_as_higher_is_better(tmp_path):
+    exp = tmp_path / "table1_linear_probe_cpu"
+    for seed, j in enumerate((0.0, 0.01, -0.01)):
+        for row in ("none", "stdim", "forward"):
+            probe_run(exp, row, seed, psi=3.0, hv=0.40 + j, hr=0.60 + j)
+        for row in ("bc", "inverse"):
+            probe_run(exp, row, seed, psi=3.0, hv=0.70 + j, hr=0.90 + j)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "b"]
+    assert found.verdict == "holds" and {c.outcome for c in found.comparisons} == {"for"}
+
+
+def test_driving_claims_test_episode_counts(tmp_path):
+    supp = tmp_path / "supp_bc_driving_vs_pretraining_cpu"
+    for town, weather in (("town01", "train"), ("town02", "new")):
+        for traffic in ("empty", "regular", "dense"):
+            drive_run(supp, "bc", town, weather, traffic, success=22, crossed=1)
+            drive_run(supp, "bc end_to_end", town, weather, traffic, success=5, crossed=12)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "d"]
+    assert found.verdict == "holds"
+    assert len(found.comparisons) == 8  # 6 success cells and the red lights of each town
+    red = [c for c in found.comparisons if c.metric.startswith("red_light")]
+    assert all(c.lower_is_better and c.outcome == "for" for c in red)
+
+
+def test_data_amount_claim_and_the_new_town_gain(tmp_path):
+    t4 = tmp_path / "table4_data_ablation_cpu"
+    for labels in ("half hour labels", "five hours labels"):
+        for town, weather, gain in (("town01", "train", 5), ("town02", "new", 15)):
+            for traffic in ("empty", "regular", "dense"):
+                drive_run(t4, f"{labels}, no data", town, weather, traffic, success=5)
+                drive_run(t4, f"{labels}, 50 h data", town, weather, traffic, success=5 + gain)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "e"]
+    assert len(found.comparisons) == 4 and found.verdict == "holds"
+    assert "town01 train with half hour labels: +20.0" in found.note  # 5 more successes of 25
+    assert "town02 new with half hour labels: +60.0" in found.note
+
+
+def test_ground_truth_claim_counts_failures(tmp_path):
+    gt = tmp_path / "gt"
+    drive_run(gt, "gt", "town01", "train", "dense", success=25)
+    drive_run(gt, "gt", "town02", "new", "dense", success=20)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", gt / "drive") if f.key == "f"]
+    assert found.verdict == "holds" and "25 of 25" in found.note
+    drive_run(gt, "gt2", "town01", "new", "dense", success=24)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", gt / "drive") if f.key == "f"]
+    assert found.verdict == "does not hold"
+
+
+def test_missing_tables_cannot_tell_and_the_page_is_written(tmp_path):
+    out = tmp_path / "findings.md"
+    text = F.write(tmp_path / "none", "cpu", out)
+    assert out.read_text() == text
+    assert text.count("**cannot tell**") == 6  # claims a-f, nothing to test them on
