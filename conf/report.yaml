@@ -6,7 +6,7 @@ defaults:
 
 stage: report
 runs: ???
-kind: auto        # auto | probe | drive
+kind: auto        # auto | probe | drive | loss (the pre-training loss curves of arl-train runs)
 title: ""
 name: table       # writes <name>.md, <name>.tex, <name>.csv
 out_dir: runs/${stage}/${now:%Y-%m-%d_%H-%M-%S}

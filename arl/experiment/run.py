@@ -62,6 +62,11 @@ def run(cfg: DictConfig, out: Path) -> dict:
         runner("report", ["arl-report", f"runs=[{','.join(map(str, results))}]", f"title='{title}'",
                           f"name={cfg.name}_{cfg.scale.name}",
                           f"out_dir={report}"])
+    trained = [str(p.parent) for seeds in encoders.values() for p in seeds.values()
+               if p.parent.joinpath("logs").is_dir() or summary is None]
+    if trained and cfg.pretrain:  # the pre-training loss curves, one picture per table
+        runner("report loss", ["arl-report", "kind=loss", f"runs=[{','.join(dict.fromkeys(trained))}]",
+                               f"name={cfg.name}_{cfg.scale.name}_loss", f"out_dir={report}"])
     if summary is None:
         return {"experiment": cfg.name, "scale": cfg.scale.name, "commands": str(runner.log_path)}
     done = summary.write(finished=True)

@@ -40,7 +40,7 @@ def tables(kind: str, folders: list[str], title: str) -> dict[str, str]:
         completion = format_table(driving_table(folders, "route_completion"), "markdown")
         return {"md": f"{md}\nMean route completion (%):\n\n{completion}", "tex": format_table(rows, "latex"),
                 "csv": format_table(rows, "csv")}
-    raise ConfigError(f"kind: '{kind}' is not one of auto, probe, drive")
+    raise ConfigError(f"kind: '{kind}' is not one of auto, probe, drive, loss")
 
 
 def run(cfg: DictConfig, out: Path) -> str:
@@ -50,6 +50,14 @@ def run(cfg: DictConfig, out: Path) -> str:
         if not Path(f).exists():
             raise ConfigError(f"runs: {f} does not exist")
     out.mkdir(parents=True, exist_ok=True)
+    if cfg.kind == "loss":  # the pre-training loss curves of arl-train runs: a figure and its plateau table
+        from arl.report import curves
+
+        rows = curves.summary(folders)
+        curves.plot(rows, out / f"{cfg.name}.png", cfg.title)
+        (out / f"{cfg.name}.csv").write_text(curves.to_csv(rows))
+        log.info("wrote %s/%s.{png,csv}", out, cfg.name)
+        return curves.to_csv(rows)
     written = tables(cfg.kind, folders, cfg.title)
     for ext, text in written.items():
         (out / f"{cfg.name}.{ext}").write_text(text)
