@@ -1,8 +1,9 @@
-"""Synthetic datasets with the car's pose in each sample, until arl-collect writes it.
+"""Synthetic datasets whose poses the tests control: a straight lane, or none at all.
 
-arl's synthetic episodes (arl.data.synthetic) carry no ``labels.pose``; these add one
-consistent with each frame's heading and speed: the lane runs along +x, the car's yaw
-is ``-relative_angle`` (psi > 0 when the nose points right of the lane, i.e. a
+arl's synthetic episodes (arl.data.synthetic) carry a ``labels.pose`` of their own. These
+either drop the pose (arl's writer refuses a sample without ``labels``, so this stands for
+data that lacks the label), or replace it with one consistent with each frame's heading and speed: the lane runs along +x,
+the car's yaw is ``-relative_angle`` (psi > 0 when the nose points right of the lane, i.e. a
 clockwise, negative yaw) and its position integrates the speed at the dataset's fps.
 """
 
@@ -29,13 +30,16 @@ def add_poses(frames: list[dict], x: float = 0.0, y: float = 0.0) -> None:
 
 
 def pose_dataset(out: Path, episodes: int = 3, frames: int = 30, seed: int = 0, poses: bool = True) -> Path:
-    """One episode per shard, central camera; ``poses=False`` writes format-1 samples."""
+    """One episode per shard, central camera; ``poses=False`` writes samples without a pose."""
     out.mkdir(parents=True, exist_ok=True)
     shards = []
     for e in range(episodes):
         eps = episode(e, frames, np.random.default_rng([seed, e]))
         if poses:
             add_poses(eps, x=100.0 * e)
+        else:
+            for fr in eps:
+                del fr["meta"]["labels"]["pose"]
         shards.append(write_shard(out / f"shard-{e:06d}.tar", [eps]))
     config = {"source": "arl-peers test", "episodes": episodes, "frames_per_episode": frames, "seed": seed}
     write_manifest(out, shards, fps=FPS, sensors=["central"], config=config, episodes=episodes)
