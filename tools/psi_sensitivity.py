@@ -32,8 +32,8 @@ from omegaconf import OmegaConf
 from arl.plugins.agents.affordances import AffordanceAgent
 
 # (bias in degrees, noise std in degrees per frame); a bias > 0 says the route lies further right
-GRID = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (-5.0, 0.0), (10.0, 0.0), (-10.0, 0.0), (0.0, 1.0),
-        (0.0, 3.0), (0.0, 5.0), (5.0, 3.0)]
+GRID = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (-5.0, 0.0), (10.0, 0.0), (-10.0, 0.0), (20.0, 0.0),
+        (-20.0, 0.0), (0.0, 1.0), (0.0, 3.0), (0.0, 5.0), (0.0, 10.0), (5.0, 3.0)]
 
 
 class PerturbedPsiAgent(AffordanceAgent):
