@@ -14,7 +14,8 @@ from arl.config import ConfigError
 from arl.plugins.agents.end_to_end import load_driving_objective
 from cli_helpers import run_cli
 
-SHORT = ["routes=1", "max_route_m=30", "max_steps=30", "traffic=empty", "workers=1", "progress=false"]
+SHORT = ["routes=1", "weathers_per_route=one", "max_route_m=30", "max_steps=30", "traffic=empty", "workers=1",
+         "progress=false"]
 
 
 @pytest.fixture(scope="module")
