@@ -5,10 +5,10 @@ defaults:
   - hydra: default
   - _self_
 
-task: drive
+stage: drive
 town: town01          # town01 (training) | town02 (new) | a town plugin
 traffic: dense        # empty | regular | dense
-weather: train        # train | new | one weather name
+weather: train        # train | new | all | one weather name
 weathers_per_route: all  # all: each route under every weather of the set (NoCrash); one: weathers cycle over routes
 lookahead_m: 5.0      # psi aims at the route point this far ahead (as the data it was learnt from)
 # agent=affordances: where the affordances come from (ground_truth | model)
@@ -26,4 +26,4 @@ workers: 2            # episodes run in this many processes
 video: false          # GIFs of every episode in RUN/videos
 progress: true
 label: null           # the row name in arl-report's driving tables (default: agent and model)
-out_dir: runs/${task}/${now:%Y-%m-%d_%H-%M-%S}
+out_dir: runs/${stage}/${now:%Y-%m-%d_%H-%M-%S}

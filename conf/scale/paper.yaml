@@ -6,10 +6,12 @@ encoder: resnet34
 imagenet: true
 trainer: gpu
 pretrain_steps: 100000
+pretrain_seeds: [0, 1, 2]  # the paper repeats encoder and affordance training over 3 seeds
+probe_seeds: null          # null: the recipe's (probe.seeds)
 lr_halve_at: 75000
 batch_size: 120
 cameras: [central, left, right]
-loader_workers: 8
+loader_workers: 12    # of 16 cores (a worker loads ~1,500-2,000 images/s on a dev-box core); tools/gpu_check.sh measures 4, 8, 16
 labels:
   one_percent: 0.01
   ten_percent: 0.1
@@ -20,3 +22,4 @@ probe_batch_size: 120
 routes: 25
 max_route_m: null    # the whole route
 repetitions: 3
+weathers_per_route: all   # NoCrash: every route under every weather of the set
