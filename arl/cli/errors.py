@@ -13,12 +13,23 @@ from arl.registry import PluginError
 USER_ERRORS = (ConfigError, DatasetError, PluginError, FileNotFoundError, WriteError)
 
 
+def one_line(exc: BaseException) -> str:
+    """The message of a user error; one raised in a DataLoader worker comes back with the
+    worker's traceback in it (torch's ``Caught ... in DataLoader worker``), whose last
+    line is the message itself."""
+    text = str(exc)
+    if text.startswith("Caught ") and "\nOriginal Traceback" in text:
+        last = text.rstrip().splitlines()[-1]
+        return last.split(": ", 1)[1] if ": " in last else last
+    return text
+
+
 @contextlib.contextmanager
 def friendly_errors():
     try:
         yield
     except USER_ERRORS as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         raise SystemExit(2) from None
 
 

@@ -6,21 +6,15 @@ folder right after collection (or a copy) names all problems at once, per file.
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
 import simplejpeg
 
-from .format import (BINARY_AFFORDANCES, CAMERAS, COMMANDS, IMAGE_SIZE,
-                     DatasetError, read_manifest)
-from .scan import sample_meta, shard_samples
-from .writer import sha256_of
-
-_RANGES = {"action.steer": (-1.0, 1.0), "action.throttle": (0.0, 1.0), "action.brake": (0.0, 1.0),
-           "affordances.relative_angle": (-math.pi, math.pi), "speed": (0.0, math.inf),
-           "time_s": (0.0, math.inf)}
+from .format import CAMERAS, IMAGE_SIZE, DatasetError, read_manifest
+from .scan import sample_meta, shard_samples, shard_sha256
+from .values import is_index, value_problems
 
 
 @dataclass(frozen=True)
@@ -36,41 +30,6 @@ class Problem:
         # DatasetError messages start with the path they are about
         file, _, problem = str(exc).partition(": ")
         return cls(file, problem)
-
-
-def _get(meta: dict, dotted: str):
-    for part in dotted.split("."):
-        meta = meta[part]
-    return meta
-
-
-def _is_index(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
-
-
-def value_problems(meta: dict) -> list[str]:
-    """Contract values out of their range (keys are known to be present)."""
-    out = []
-    for key, (lo, hi) in _RANGES.items():
-        v = _get(meta, key)
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            out.append(f"{key} is {v!r}, not a number")
-        elif not lo <= v <= hi:
-            out.append(f"{key} = {v} is outside [{lo:g}, {hi:g}]")
-    for key in ("episode", "frame"):
-        if not _is_index(meta[key]):
-            out.append(f"{key} is {meta[key]!r}, not an integer >= 0")
-    if not isinstance(meta["collision"], bool):
-        out.append(f"collision is {meta['collision']!r}, not true or false")
-    for key in BINARY_AFFORDANCES:
-        v = meta["affordances"][key]
-        if v not in (0, 1):
-            out.append(f"affordances.{key} = {v!r} is not 0 or 1")
-    if not isinstance(meta["labels"], dict):
-        out.append(f"labels is {meta['labels']!r}, not an object")
-    if meta["command"] not in COMMANDS:
-        out.append(f"command '{meta['command']}' is not one of {', '.join(COMMANDS)}")
-    return out
 
 
 def sensor_problems(raw: dict, sensors: list[str]) -> list[str]:
@@ -130,8 +89,12 @@ def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episod
                  problems: list[Problem]) -> tuple[int, set] | None:
     """Problems of one shard; its frame count and episode numbers, None if unreadable."""
     name = str(path)
-    if sha256_of(path) != entry.get("sha256"):
-        problems.append(Problem(name, "sha256 differs from manifest.json (changed or damaged after writing)"))
+    try:
+        if shard_sha256(path) != entry.get("sha256"):
+            problems.append(Problem(name, "sha256 differs from manifest.json (changed or damaged after writing)"))
+    except DatasetError as exc:  # unreadable: nothing more to learn from it
+        problems.append(Problem.from_error(exc))
+        return None
     frames, seen = 0, set()
     episodes.start_shard()
     try:
@@ -142,13 +105,13 @@ def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episod
                 problems.append(Problem(name, f"sample '{key}': key is not unique (also in {keys[key]})"))
             keys.setdefault(key, name)
             try:
-                meta = sample_meta(raw, path)
+                meta = sample_meta(raw, path, values=False)
             except DatasetError as exc:
                 problems.append(Problem.from_error(exc))
                 continue
             where = f"sample '{key}': "
             problems += [Problem(name, where + p) for p in value_problems(meta) + sensor_problems(raw, sensors)]
-            if _is_index(meta["episode"]) and _is_index(meta["frame"]):
+            if is_index(meta["episode"]) and is_index(meta["frame"]):
                 seen.add(meta["episode"])
                 order = episodes.see(meta["episode"], meta["frame"], name)
                 if order:

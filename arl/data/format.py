@@ -30,6 +30,20 @@ class DatasetError(ValueError):
     """The dataset folder breaks the contract; the message names the file and the key."""
 
 
+def unreadable(path, exc: OSError) -> DatasetError:
+    """The one line for a dataset file the system will not let us open or read."""
+    if isinstance(exc, PermissionError):
+        return DatasetError(f"{path}: permission denied")
+    return DatasetError(f"{path}: cannot read ({exc.strerror or exc})")
+
+
+def shard_error(path, exc: Exception) -> DatasetError:
+    """The one line for a shard that cannot be read to its end."""
+    if isinstance(exc, (PermissionError, FileNotFoundError, IsADirectoryError)):
+        return unreadable(path, exc)
+    return DatasetError(f"{path}: corrupt or truncated tar ({exc})")
+
+
 def sample_key(episode: int, frame: int, prefix: str = "") -> str:
     return f"{prefix}e{episode:06d}_f{frame:06d}"
 
@@ -78,17 +92,21 @@ def missing_meta_keys(meta: dict) -> list[str]:
 def read_manifest(folder: str | Path) -> dict:
     """The manifest of ``folder``, with a one-line error for every way it can be unusable."""
     folder = Path(folder)
-    if not folder.exists():
-        raise DatasetError(f"{folder}: data folder does not exist")
-    if not folder.is_dir():
-        raise DatasetError(f"{folder}: not a folder")
     path = folder / "manifest.json"
-    if not path.exists():
-        tars = sorted(folder.glob("*.tar"))
-        what = "no shards and no manifest.json" if not tars else f"{len(tars)} shards but no manifest.json"
-        raise DatasetError(f"{folder}: {what} (is this an arl-collect output folder?)")
     try:
-        manifest = json.loads(path.read_text())
+        if not folder.exists():
+            raise DatasetError(f"{folder}: data folder does not exist")
+        if not folder.is_dir():
+            raise DatasetError(f"{folder}: not a folder")
+        if not path.exists():
+            tars = sorted(folder.glob("*.tar"))
+            what = "no shards and no manifest.json" if not tars else f"{len(tars)} shards but no manifest.json"
+            raise DatasetError(f"{folder}: {what} (is this an arl-collect output folder?)")
+        text = path.read_bytes()
+    except OSError as exc:
+        raise unreadable(exc.filename or path, exc) from None
+    try:
+        manifest = json.loads(text)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise DatasetError(f"{path}: not valid JSON ({exc})") from None
     for key in ("format", "version", "shards", "frames"):
@@ -104,6 +122,10 @@ def read_manifest(folder: str | Path) -> dict:
     if not manifest["shards"]:
         raise DatasetError(f"{path}: the dataset has no shards")
     for shard in manifest["shards"]:
-        if not (folder / shard["name"]).exists():
+        try:
+            listed = (folder / shard["name"]).exists()
+        except OSError as exc:
+            raise unreadable(folder / shard["name"], exc) from None
+        if not listed:
             raise DatasetError(f"{folder / shard['name']}: shard listed in manifest.json is missing")
     return manifest

@@ -17,8 +17,8 @@ from pathlib import Path
 from arl.atomic import copy_file
 
 from .format import DatasetError, read_manifest
-from .scan import dataset_samples, new_output_folder
-from .writer import LabelStats, sha256_of, write_manifest
+from .scan import dataset_samples, new_output_folder, shard_sha256
+from .writer import LabelStats, write_manifest
 
 _MUST_AGREE = ("version", "fps", "sensors")
 
@@ -48,7 +48,7 @@ def _scan_part(part: Path, manifest: dict, keys: dict, episode_part: dict) -> li
                                "(collect parts with distinct episode numbers)")
         shards[entry["name"]]["labels"].add(meta)
     for name, s in shards.items():
-        if sha256_of(part / name) != s["sha256"]:
+        if shard_sha256(part / name) != s["sha256"]:
             raise DatasetError(f"{part / name}: sha256 differs from its manifest.json (run arl data check)")
         s["labels"] = s["labels"].to_json()
     return list(shards.values())

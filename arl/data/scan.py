@@ -11,35 +11,34 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterator
 
-import orjson
-
 from . import tar
-from .format import DatasetError, missing_meta_keys, read_manifest, sample_key
+from .format import DatasetError, read_manifest, sample_key, shard_error, unreadable
+from .values import read_meta
+from .writer import sha256_of
 
 
 def shard_samples(path: Path) -> Iterator[dict]:
-    """Raw samples of one shard (member payloads by extension); a broken tar is named."""
+    """Raw samples of one shard (member payloads by extension); a broken or unreadable
+    tar is named."""
     try:
         yield from tar.samples(str(path))
     except (tar.TarFormatError, OSError, UnicodeDecodeError) as exc:
-        raise DatasetError(f"{path}: corrupt or truncated tar ({exc})") from None
+        raise shard_error(path, exc) from None
 
 
-def sample_meta(raw: dict, path: Path) -> dict:
-    """The sample's meta.json, checked for the contract's keys."""
+def shard_sha256(path: Path) -> str:
+    try:
+        return sha256_of(path)
+    except OSError as exc:
+        raise unreadable(path, exc) from None
+
+
+def sample_meta(raw: dict, path: Path, values: bool = True) -> dict:
+    """The sample's meta.json, held to the contract's keys and (``values``) values."""
     where = f"{path}: sample '{raw['__key__']}'"
     if "meta.json" not in raw:
         raise DatasetError(f"{where} has no meta.json")
-    try:
-        meta = orjson.loads(raw["meta.json"])
-    except orjson.JSONDecodeError as exc:
-        raise DatasetError(f"{where}: meta.json is not valid JSON ({exc})") from None
-    if not isinstance(meta, dict):
-        raise DatasetError(f"{where}: meta.json is not a JSON object")
-    missing = missing_meta_keys(meta)
-    if missing:
-        raise DatasetError(f"{where}: meta.json lacks key '{missing[0]}'")
-    return meta
+    return read_meta(raw["meta.json"], where, values)
 
 
 def dataset_samples(folder: Path, manifest: dict | None = None) -> Iterator[tuple[dict, dict, dict]]:

@@ -2,13 +2,18 @@
 
 Python's ``tarfile`` spends more time per member than decoding a 200x88 JPEG takes;
 our shards are plain ustar files of small members, so parsing the 512-byte headers
-directly from one read of the file is several times faster. Every header's checksum
-is verified, so a corrupt or truncated shard is still reported, with its name.
+directly is several times faster. Every header of a sample that is read has its checksum
+verified, so a corrupt or truncated shard is still reported, with its name.
+
+Local shards are memory-mapped rather than read: pages come in when touched and belong
+to the page cache, so a loader worker can hold many shards open (to mix their episodes)
+at no cost in process memory, and an ``Index`` of one lets it read samples in any order.
 """
 
 from __future__ import annotations
 
-from typing import Iterator
+import mmap
+from typing import Callable, Iterator
 
 import webdataset as wds
 
@@ -29,48 +34,79 @@ def _checksum_ok(header: bytes) -> bool:
     return _octal(header[148:156]) == sum(header) - sum(header[148:156]) + 8 * 32
 
 
-def read_shard_bytes(url: str) -> bytes:
-    """The whole shard: local files directly, anything else through webdataset's gopen."""
+def open_shard(url: str):
+    """The whole shard as a buffer: a local file memory-mapped, anything else read
+    through webdataset's gopen."""
     if "://" not in url and not url.startswith("pipe:"):
         with open(url, "rb") as fh:
-            return fh.read()
+            try:
+                return mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+            except ValueError:  # an empty file cannot be mapped
+                return b""
     with wds.gopen(url, "rb") as fh:
         return fh.read()
 
 
-def members(data: bytes) -> Iterator[tuple[str, memoryview]]:
-    """(name, payload) of each regular file member, in file order."""
-    view = memoryview(data)
+def _size(header: bytes) -> int:
+    try:
+        return int(header[124:135], 8)  # the eleven octal digits that tar writers put there
+    except ValueError:
+        return _octal(header[124:136])
+
+
+def _headers(data, verify: bool, base: int = 0) -> Iterator[tuple[bytes, int, str, int, int]]:
+    """(header, its position, member name, payload start, size) of every regular file
+    member, in file order; ``verify``: check each header's checksum first. ``data`` is
+    the file from byte ``base`` on (for the positions in messages)."""
     pos, end = 0, len(data)
+    if not end:
+        raise TarFormatError("the file is empty")
     while pos + BLOCK <= end:
         header = data[pos:pos + BLOCK]
-        if header[0] == 0 and header.count(0) == BLOCK:
+        if not header[0] and header.count(0) == BLOCK:
             return  # end-of-archive blocks
-        if not _checksum_ok(header):
-            raise TarFormatError(f"bad header checksum at byte {pos}")
-        name = header[:100].rstrip(b"\0").decode()
-        prefix = header[345:500].rstrip(b"\0") if header[257:262] == b"ustar" else b""
-        if prefix:
-            name = f"{prefix.decode()}/{name}"
-        size = _octal(header[124:136])
+        if verify and not _checksum_ok(header):
+            raise TarFormatError(f"bad header checksum at byte {base + pos}")
+        try:
+            name = header[:100].rstrip(b"\0").decode()
+            if header[345] and header[257:262] == b"ustar":
+                prefix = header[345:500].rstrip(b"\0").decode()
+                name = f"{prefix}/{name}"
+            size = _size(header)
+        except (UnicodeDecodeError, ValueError):
+            raise TarFormatError(f"unreadable header at byte {base + pos}" if _checksum_ok(header)
+                                 else f"bad header checksum at byte {base + pos}") from None
         start = pos + BLOCK
         if start + size > end:
             raise TarFormatError(f"member '{name}' is truncated ({end - start} of {size} bytes)")
-        if header[156:157] in (b"0", b"\0"):
-            yield name, view[start:start + size]
+        if header[156] in (48, 0):  # "0" or NUL: a regular file
+            yield header, pos, name, start, size
         pos = start + (size + BLOCK - 1) // BLOCK * BLOCK
     if pos < end:
         raise TarFormatError(f"{end - pos} trailing bytes do not form a tar header (truncated?)")
 
 
-def samples(url: str) -> Iterator[dict]:
+def _sample_key(name: str) -> tuple[str, str] | None:
+    """(key, extension) of a member: its base name split at the first dot; None without one."""
+    key, dot, ext = name.rsplit("/", 1)[-1].partition(".")
+    return (key, ext) if dot else None
+
+
+def members(data, base: int = 0) -> Iterator[tuple[str, memoryview]]:
+    """(name, payload) of each regular file member, in file order, checksums verified."""
+    view = memoryview(data)
+    for _, _, name, start, size in _headers(data, verify=True, base=base):
+        yield name, view[start:start + size]
+
+
+def _grouped(named: Iterator[tuple[str, memoryview]], url: str) -> Iterator[dict]:
     """Members grouped into samples by key (the name up to its first dot), in order."""
     current: dict | None = None
-    for name, payload in members(read_shard_bytes(url)):
-        base = name.rsplit("/", 1)[-1]
-        key, dot, ext = base.partition(".")
-        if not dot:
+    for name, payload in named:
+        split = _sample_key(name)
+        if split is None:
             continue
+        key, ext = split
         if current is None or current["__key__"] != key:
             if current is not None:
                 yield current
@@ -78,3 +114,58 @@ def samples(url: str) -> Iterator[dict]:
         current[ext] = payload
     if current is not None:
         yield current
+
+
+def samples(url: str) -> Iterator[dict]:
+    """The shard's samples in file order: {"__key__", "__url__", extension: payload}."""
+    return _grouped(members(open_shard(url)), url)
+
+
+class Index:
+    """The samples of a shard, for reading them in any order.
+
+    One pass over the headers numbers the samples (file order). Those that ``mine``
+    selects by number are read as ``samples`` reads them (headers verified, payloads
+    located); the others are only stepped over, which costs a fraction of reading them,
+    and are read when asked for. Loader workers that share a shard thus each index it
+    and read their own samples. A damaged shard leaves the samples before the damage
+    indexed and the error in ``error``.
+    """
+
+    def __init__(self, url: str, data, mine: Callable[[int], bool] = lambda i: True):
+        self.url, self.data = url, data
+        self.samples: list = []  # a sample of ``mine``, or [key, first header, end of the last member]
+        self.error: Exception | None = None
+        view, key, current = memoryview(data), None, None
+        try:
+            for header, pos, name, start, size in _headers(data, verify=False):
+                split = _sample_key(name)
+                if split is None:
+                    continue
+                if split[0] != key:
+                    key = split[0]
+                    current = {"__key__": key, "__url__": url} if mine(len(self.samples)) else [key, pos, 0]
+                    self.samples.append(current)
+                if type(current) is dict:
+                    if not _checksum_ok(header):
+                        raise TarFormatError(f"bad header checksum at byte {pos}")
+                    current[split[1]] = view[start:start + size]
+                else:
+                    current[2] = start + (size + BLOCK - 1) // BLOCK * BLOCK
+        except TarFormatError as exc:  # the sample being read at the damage is left out, as ``samples`` does
+            self.error = exc
+            if self.samples:
+                self.samples.pop()
+
+    def __len__(self) -> int:
+        return len(self.samples)
+
+    def sample(self, i: int) -> dict:
+        """Sample number ``i`` as ``samples`` yields it; a TarFormatError if it is damaged."""
+        sample = self.samples[i]
+        if type(sample) is dict:
+            return sample
+        key, first, end = sample
+        for found in _grouped(members(self.data[first:end], base=first), self.url):
+            return found
+        raise TarFormatError(f"sample '{key}' at byte {first} has no members")

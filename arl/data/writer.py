@@ -21,7 +21,8 @@ from PIL import Image
 from arl.atomic import atomic_path, write_bytes
 
 from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, FORMAT_NAME, FORMAT_VERSION,
-                     IMAGE_SIZE, DatasetError, missing_meta_keys, sample_key)
+                     IMAGE_SIZE, DatasetError, sample_key)
+from .values import is_index, write_problem
 
 
 def encode_jpeg(image: np.ndarray, quality: int = 90) -> bytes:
@@ -72,12 +73,19 @@ class LabelStats:
                                         "note": "counts[0] < edges[0] <= counts[1] < edges[1] ..."}}
 
 
+def _frame_name(meta: dict, key_prefix: str) -> str:
+    if is_index(meta.get("episode")) and is_index(meta.get("frame")):
+        return f"sample '{sample_key(meta['episode'], meta['frame'], key_prefix)}'"
+    return f"frame {meta.get('frame', '?')!r} of episode {meta.get('episode', '?')!r}"
+
+
 def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "") -> dict:
     """Write one shard of whole episodes; returns its manifest entry.
 
     Each frame is ``{"images": {"central": HxWx3 uint8, ...}, "meta": {...}}`` (or
     ``"jpegs"`` with bytes already encoded). The tar is written under a temporary name
-    and renamed only once complete and synced.
+    and renamed only once complete and synced. A frame whose meta.json breaks the rules
+    the readers hold it to (``arl.data.values``, NaN included) is refused, naming it.
     """
     path = Path(path)
     stats = LabelStats()
@@ -88,10 +96,9 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
                 n_episodes += 1
                 for fr in episode:
                     meta = fr["meta"]
-                    missing = missing_meta_keys(meta)
-                    if missing:
-                        raise DatasetError(f"{path}: frame {meta.get('frame', '?')} of episode "
-                                           f"{meta.get('episode', '?')} lacks meta key '{missing[0]}'")
+                    problem = write_problem(meta)
+                    if problem:
+                        raise DatasetError(f"{path}: {_frame_name(meta, key_prefix)}: {problem}")
                     key = sample_key(meta["episode"], meta["frame"], key_prefix)
                     jpegs = fr.get("jpegs") or {}
                     for cam, img in sorted(fr.get("images", {}).items()):
@@ -100,7 +107,7 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
                         jpegs = {**jpegs, cam: encode_jpeg(img)}
                     for cam, data in sorted(jpegs.items()):
                         _add(tar, f"{key}.{cam}.jpg", data)
-                    _add(tar, f"{key}.meta.json", json.dumps(meta, sort_keys=True).encode())
+                    _add(tar, f"{key}.meta.json", json.dumps(meta, sort_keys=True, allow_nan=False).encode())
                     stats.add(meta)
                     frames += 1
     return {"name": path.name, "frames": frames, "episodes": n_episodes,
