@@ -83,15 +83,14 @@ class ShardDataModule(L.LightningDataModule):
     def stream(self, folder: str, shuffle: bool, drop_last: bool = True) -> ShardStream:
         manifest = read_manifest(folder)
         urls, shards = shard_urls(Path(folder), manifest)
-        counts = [self.spec.samples_in(s) for s in shards]
         rank, world = self._rank()
         slots = world * max(1, self.num_workers)
-        stream = ShardStream(urls, counts, self.spec, batch_size=self.batch_size, rank=rank,
+        stream = ShardStream(urls, shards, self.spec, batch_size=self.batch_size, rank=rank,
                              world_size=world, num_workers=self.num_workers, seed=self.seed,
                              shuffle=shuffle, drop_last=drop_last)
         if stream.epoch_batches() == 0:
             raise DatasetError(
-                f"{folder}: {sum(counts)} samples in {len(urls)} shards give no full batch of "
+                f"{folder}: {sum(stream.loads)} samples in {len(urls)} shards give no full batch of "
                 f"{self.batch_size} on each of {slots} (rank x worker) slots; lower data.batch_size "
                 f"or data.num_workers, or collect more shards")
         return stream

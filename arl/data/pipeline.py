@@ -1,8 +1,11 @@
 """Streaming the contract's shards: decode, pair within episodes, expand cameras, batch.
 
-Shards are given to (rank, worker) slots once, balanced by their sample counts from the
-manifest, so every sample is read by exactly one slot per epoch and every rank knows in
-advance how many batches it will produce (DDP needs all ranks to step equally often).
+Each (rank, worker) slot reads its parts of the shards (``arl.data.parts``: fixed for
+the run, balanced by their sample counts from the manifest), so every sample is read by
+exactly one slot per epoch and every rank knows in advance how many batches it will
+produce (DDP needs all ranks to step equally often). A slot opens its shards a round at
+a time and draws the frames of all their episodes in one seeded random order, so that a
+batch mixes episodes instead of being a stretch of one or two of them (``ShardStream``).
 """
 
 from __future__ import annotations
@@ -10,7 +13,6 @@ from __future__ import annotations
 import math
 import random
 import warnings
-from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -22,27 +24,21 @@ import torch
 import webdataset as wds
 
 from . import tar
-from .format import COMMANDS, IMAGE_SIZE, DatasetError, missing_meta_keys
+from .format import COMMANDS, IMAGE_SIZE, DatasetError, shard_error
+from .parts import Part, plan
+from .values import read_meta
 
 CAMERA_YAW_DEG = {"central": 0.0, "left": -30.0, "right": 30.0}
 _COMMAND_INDEX = {c: i for i, c in enumerate(COMMANDS)}
+# shards a loader worker holds open at once: memory-mapped, so they cost the index of
+# their samples (about 100 bytes a frame) and address space, not their size in memory
+OPEN_SHARDS = 64
 
 
 def steer_correction(speed_ms: float, yaw_deg: float = 30.0) -> float:
     """Steering added for a lateral camera (the original's rule, capped at 0.3)."""
     kmh = speed_ms * 3.6
     return min(0.3, 6.0 * math.atan(math.radians(yaw_deg) * 6.0 / (kmh + 0.05)) / math.pi)
-
-
-def assign_shards(counts: list[int], slots: int) -> list[list[int]]:
-    """Longest-first greedy: shard indices per slot, with nearly equal sample totals."""
-    loads = [0] * slots
-    out: list[list[int]] = [[] for _ in range(slots)]
-    for i in sorted(range(len(counts)), key=lambda i: (-counts[i], i)):
-        s = min(range(slots), key=lambda s: (loads[s], s))
-        out[s].append(i)
-        loads[s] += counts[i]
-    return [sorted(x) for x in out]
 
 
 @dataclass
@@ -54,12 +50,6 @@ class StreamSpec:
     cameras: tuple[str, ...] = ("central",)
     shuffle_buffer: int = 1000
     on_error: str = "raise"  # or "skip": bad samples are counted and left out
-
-    def samples_in(self, shard: dict) -> int:
-        frames = shard["frames"]
-        if self.pairs:
-            frames = max(0, frames - self.offset * shard["episodes"])
-        return frames * len(self.cameras)
 
 
 class ErrorCounter:
@@ -76,32 +66,17 @@ class ErrorCounter:
         warnings.warn(f"skipped: {message}", stacklevel=2)
 
 
-def read_samples(url: str, errors: ErrorCounter) -> Iterator[dict]:
-    """Raw samples of one shard in file order; a broken tar is named, not traced.
-
-    With ``on_error=skip`` the samples before the damage are kept and the rest of the
-    shard is counted as one skip.
-    """
-    try:
-        yield from tar.samples(url)
-    except (tar.TarFormatError, OSError, UnicodeDecodeError, ValueError) as exc:
-        errors(f"{url}: corrupt or truncated tar ({exc})")
-
-
-def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> dict | None:
-    """A decoded frame: uint8 CHW images per camera plus the meta fields training needs."""
+def decode_frame(raw: dict, cameras: tuple[str, ...], errors) -> dict | None:
+    """A decoded frame: uint8 CHW images per camera plus the meta fields training needs;
+    None (and a call of ``errors``) for a sample that breaks the contract's keys or values."""
     where = f"{raw.get('__url__', '?')}: sample '{raw.get('__key__', '?')}'"
     if "meta.json" not in raw:
         errors(f"{where} has no 'meta.json'")
         return None
     try:
-        meta = orjson.loads(raw["meta.json"])
-    except orjson.JSONDecodeError as exc:
-        errors(f"{where}: 'meta.json' is not valid JSON ({exc})")
-        return None
-    missing = missing_meta_keys(meta)
-    if missing:
-        errors(f"{where}: 'meta.json' lacks key '{missing[0]}'")
+        meta = read_meta(raw["meta.json"], where)
+    except DatasetError as exc:
+        errors(str(exc))
         return None
     images = {}
     for cam in cameras:
@@ -118,31 +93,12 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> d
             errors(f"{where}: '{member}' is {img.shape[:2]} pixels, not {IMAGE_SIZE}")
             return None
         images[cam] = img
-    if meta["command"] not in _COMMAND_INDEX:
-        errors(f"{where}: command '{meta['command']}' is not one of {', '.join(COMMANDS)}")
-        return None
     a = meta["action"]
     return {"key": raw["__key__"], "url": raw.get("__url__"), "episode": meta["episode"],
             "frame": meta["frame"], "images": images, "speed": float(meta["speed"]),
             "command": _COMMAND_INDEX[meta["command"]],
             "action": (float(a["steer"]), float(a["throttle"]), float(a["brake"])),
             "affordances": meta["affordances"], "meta": meta}
-
-
-def pair_frames(frames: Iterator[dict], offset: int) -> Iterator[tuple[dict, dict]]:
-    """(t, t+k) pairs; a pair never crosses an episode nor a gap in frame numbers."""
-    window: deque[dict] = deque()
-    episode = None
-    for fr in frames:
-        ep = (fr["url"], fr["episode"])
-        if ep != episode:
-            window.clear()
-            episode = ep
-        window.append(fr)
-        while window and window[0]["frame"] < fr["frame"] - offset:
-            window.popleft()
-        if window[0]["frame"] == fr["frame"] - offset:
-            yield window[0], fr
 
 
 def view(fr: dict, cam: str) -> dict:
@@ -167,26 +123,42 @@ def view(fr: dict, cam: str) -> dict:
 
 
 class ShardStream(torch.utils.data.IterableDataset):
-    """One epoch over this rank's shards; each loader worker reads its own subset."""
+    """One epoch over this rank's share of the shards; each loader worker reads its slot's parts.
 
-    def __init__(self, urls: list[str], counts: list[int], spec: StreamSpec, *, batch_size: int,
+    A worker opens its shards ``OPEN_SHARDS`` at a time (a round: with fewer shards, all
+    of them), indexes them (``arl.data.tar.Index``) and draws from all their episodes at
+    once, in one random order weighted by what each has left, before the shuffle buffer
+    mixes further: frames one by one in random order, pairs along their chains (see
+    ``arl.data.parts``), a chain read from as many places as the shard has episodes, so
+    that every episode is under way at the same time. A pair never crosses an episode or
+    a gap in frame numbers. Orders are seeded by (seed, epoch, rank, worker).
+
+    The measure of mixing is the mean number of distinct episodes in a batch over an
+    epoch, each worker's batches counted as the DataLoader makes them
+    (``arl.bench.loader.episodes_per_batch``; tests/data/test_mixing.py): a batch of 64
+    from a 60-episode set (two episodes a shard, as arl-collect writes them) draws from
+    about 40 episodes with one or two workers, frames or pairs; reading whole shards one
+    after the other into the 1,000-view buffer, it drew from 4 to 9.
+    """
+
+    def __init__(self, urls: list[str], shards: list[dict], spec: StreamSpec, *, batch_size: int,
                  rank: int = 0, world_size: int = 1, num_workers: int = 0, seed: int = 0,
                  shuffle: bool = True, drop_last: bool = True):
-        self.urls, self.spec, self.seed, self.shuffle = urls, spec, seed, shuffle
+        self.urls, self.shards, self.spec, self.seed, self.shuffle = urls, shards, spec, seed, shuffle
         self.drop_last = drop_last
         self.batch_size = batch_size
         self.rank, self.world_size, self.num_workers = rank, world_size, max(1, num_workers)
-        self.slots = assign_shards(counts, world_size * self.num_workers)
-        self.counts = counts
+        self.parts, frames = plan(shards, world_size * self.num_workers, spec.pairs, spec.offset, shuffle)
+        self.loads = [n * len(spec.cameras) for n in frames]  # samples (views or view pairs) per slot
         self.epoch = 0
         self.errors = ErrorCounter(spec.on_error)
 
-    def slot_shards(self, rank: int, worker: int) -> list[int]:
-        return self.slots[rank * self.num_workers + worker]
+    def slot_parts(self, rank: int, worker: int) -> list[Part]:
+        return self.parts[rank * self.num_workers + worker]
 
     def batches_of(self, rank: int) -> list[int]:
         """Batches each worker of ``rank`` yields (a last partial one only without drop_last)."""
-        per_worker = [sum(self.counts[i] for i in self.slot_shards(rank, w)) for w in range(self.num_workers)]
+        per_worker = self.loads[rank * self.num_workers:(rank + 1) * self.num_workers]
         if self.drop_last:
             return [n // self.batch_size for n in per_worker]
         return [-(-n // self.batch_size) for n in per_worker]
@@ -197,31 +169,116 @@ class ShardStream(torch.utils.data.IterableDataset):
 
     def __iter__(self):
         info = torch.utils.data.get_worker_info()
-        worker = info.id if info is not None else 0
-        shards = list(self.slot_shards(self.rank, worker))
+        return self.worker_batches(info.id if info is not None else 0)
+
+    def worker_batches(self, worker: int) -> Iterator[dict]:
+        """The batches that loader worker ``worker`` of this rank makes in this epoch."""
         rng = random.Random(hash((self.seed, self.epoch, self.rank, worker)))
-        if self.shuffle:
-            rng.shuffle(shards)
-        stages = [lambda: self._items(shards)]
+        stages = [lambda: self.worker_items(worker, np.random.default_rng(rng.getrandbits(64)))]
         if self.shuffle and self.spec.shuffle_buffer > 1:
             buf = self.spec.shuffle_buffer
             stages.append(wds.shuffle(buf, initial=buf, rng=rng))
         stages.append(wds.batched(self.batch_size, collation_fn=collate, partial=not self.drop_last))
         return iter(wds.DataPipeline(*stages))
 
-    def _items(self, shards: list[int]):
-        cams = self.spec.cameras
-        for i in shards:
-            raw = read_samples(self.urls[i], self.errors)
-            frames = (f for f in (decode_frame(r, cams, self.errors) for r in raw) if f is not None)
-            if self.spec.pairs:
-                for a, b in pair_frames(frames, self.spec.offset):
-                    for cam in cams:
-                        yield view(a, cam), view(b, cam)
-            else:
-                for fr in frames:
-                    for cam in cams:
-                        yield view(fr, cam)
+    def worker_items(self, worker: int, rng: np.random.Generator) -> Iterator:
+        """Views (or view pairs) of the worker's parts, drawn round by round."""
+        parts = self.slot_parts(self.rank, worker)
+        if self.shuffle:
+            parts = [parts[i] for i in rng.permutation(len(parts))]
+        for first in range(0, len(parts), OPEN_SHARDS):
+            cursors = [c for part in parts[first:first + OPEN_SHARDS] for c in self._cursors(part, rng)]
+            draws = np.repeat(np.arange(len(cursors)), [steps for steps, _ in cursors])
+            if self.shuffle:
+                rng.shuffle(draws)
+            steps = [step for _, step in cursors]
+            for c in draws.tolist():
+                yield from next(steps[c])
+
+    def _open(self, part: Part) -> tar.Index | None:
+        url, spec = self.urls[part.shard], self.spec
+        try:
+            index = tar.Index(url, tar.open_shard(url), lambda i: part.holds(i, spec.pairs, spec.offset))
+        except (OSError, ValueError) as exc:
+            self.errors(str(shard_error(url, exc)))
+            return None
+        if index.error is not None:  # with on_error=skip, the samples before the damage are kept
+            self.errors(str(shard_error(url, index.error)))
+        return index
+
+    def _cursors(self, part: Part, rng: np.random.Generator) -> list[tuple[int, Iterator]]:
+        """(steps, step iterator) of each place the part is read from: one step decodes
+        one frame and gives the samples it completes."""
+        index = self._open(part)
+        if index is None:
+            return []
+        if not self.spec.pairs:
+            frames = np.arange(part.index, len(index), part.of)
+            if self.shuffle:
+                rng.shuffle(frames)
+            return [(len(frames), self._frame_steps(index, frames.tolist()))]
+        k, n, cursors = self.spec.offset, len(index), []
+        starts = max(1, int(self.shards[part.shard]["episodes"])) if self.shuffle else 1
+        for r in part.chains(k):
+            chain = list(range(r, n, k))
+            # one piece per episode: cut where they would begin if they were of equal length
+            cuts = sorted({max(0, -(-(n * e // starts - r) // k)) for e in range(starts)} | {len(chain)})
+            cursors += [(b - a, self._pair_steps(index, chain[a:b], chain[b] + 1 if b < len(chain) else n))
+                        for a, b in zip(cuts, cuts[1:]) if a < b]
+        return cursors
+
+    def _frame(self, index: tar.Index, i: int, errors=None) -> dict | None:
+        errors = errors or self.errors
+        try:
+            raw = index.sample(i)
+        except tar.TarFormatError as exc:
+            errors(str(shard_error(index.url, exc)))
+            return None
+        return decode_frame(raw, self.spec.cameras, errors)
+
+    def _frame_steps(self, index: tar.Index, frames: list[int]) -> Iterator[list]:
+        for i in frames:
+            fr = self._frame(index, i)
+            yield [] if fr is None else [view(fr, cam) for cam in self.spec.cameras]
+
+    def _pair_steps(self, index: tar.Index, chain: list[int], stop: int) -> Iterator[list]:
+        """Pairs along a piece of a chain (which ends before sample ``stop``). Where the
+        next frame of the chain is not the partner (frames missing in between, or the
+        piece ends), the partner is looked for among the samples that follow."""
+        prev = prev_i = None
+        for n, i in enumerate(chain):
+            fr = self._frame(index, i)
+            out = []
+            if prev is not None:
+                out = self._pairs(prev, fr) or self._pairs_after(index, prev, prev_i, i)
+            if n == len(chain) - 1 and fr is not None:
+                out += self._pairs_after(index, fr, i, stop)
+            yield out
+            prev, prev_i = fr, i
+
+    def _pairs_after(self, index: tar.Index, fr: dict, i: int, stop: int) -> list:
+        """``fr``'s pairs with its partner among samples i+1 .. stop-1, found from their
+        meta.json and decoded only if there (its own chain reports a bad one)."""
+        want = fr["frame"] + self.spec.offset
+        for j in range(i + 1, stop):
+            try:
+                meta = orjson.loads(index.sample(j)["meta.json"])
+                if meta["episode"] != fr["episode"] or meta["frame"] > want:
+                    return []
+            except (KeyError, TypeError, tar.TarFormatError, orjson.JSONDecodeError):
+                return []
+            if meta["frame"] == want:
+                return self._pairs(fr, self._frame(index, j, errors=_ignore))
+        return []
+
+    def _pairs(self, a: dict | None, b: dict | None) -> list:
+        if a is None or b is None or a["episode"] != b["episode"] or b["frame"] - a["frame"] != self.spec.offset:
+            return []
+        return [(view(a, cam), view(b, cam)) for cam in self.spec.cameras]
+
+
+def _ignore(message: str) -> None:
+    pass
 
 
 def collate_views(views: list[dict]) -> dict[str, torch.Tensor]:
@@ -244,5 +301,6 @@ def collate(batch: list) -> dict:
 
 
 def shard_urls(folder: Path, manifest: dict) -> tuple[list[str], list[dict]]:
+    """The shards' paths and manifest entries, in manifest order."""
     shards = manifest["shards"]
     return [str(Path(folder) / s["name"]) for s in shards], shards

@@ -12,7 +12,8 @@ import torch
 
 from arl.data.datamodule import ShardDataModule
 from arl.data.format import DatasetError, read_manifest
-from arl.data.pipeline import ShardStream, StreamSpec, assign_shards, pair_frames, shard_urls, steer_correction
+from arl.data.parts import assign_parts
+from arl.data.pipeline import ShardStream, StreamSpec, shard_urls, steer_correction
 from arl.data.synthetic import episode
 from arl.data.writer import write_manifest, write_shard
 
@@ -49,12 +50,26 @@ def _parse(key):
     return int(e[1:]), int(f[1:])
 
 
-def test_pair_frames_skips_gaps_and_episode_changes():
-    def fr(ep, f):
-        return {"url": "u", "episode": ep, "frame": f}
-    stream = [fr(0, 0), fr(0, 1), fr(0, 2), fr(0, 4), fr(0, 5), fr(1, 6), fr(1, 7), fr(1, 8)]
-    got = [(a["episode"], a["frame"], b["frame"]) for a, b in pair_frames(iter(stream), 2)]
-    assert got == [(0, 0, 2), (0, 2, 4), (1, 6, 8)]
+@pytest.fixture(scope="module")
+def gappy(tmp_path_factory):
+    """One shard: episode 0 with frames 0-11 but 3 and 7 missing, episode 1 with 0-8."""
+    out = tmp_path_factory.mktemp("gappy")
+    ep0 = [fr for fr in episode(0, 12, np.random.default_rng(0)) if fr["meta"]["frame"] not in (3, 7)]
+    shards = [write_shard(out / "shard-000000.tar", [ep0, episode(1, 9, np.random.default_rng(1))])]
+    write_manifest(out, shards, fps=20, sensors=["central"], config={}, episodes=2)
+    return out
+
+
+@pytest.mark.parametrize("workers,shuffle", [(1, True), (1, False), (2, True)])
+def test_pairs_skip_gaps_and_episode_changes(gappy, workers, shuffle):
+    """Every (t, t+2) of one episode whose frames are both there, once, and no other."""
+    urls, shards = shard_urls(gappy, read_manifest(gappy))
+    st = ShardStream(urls, shards, StreamSpec(pairs=True, offset=2), batch_size=1, num_workers=workers,
+                     shuffle=shuffle)
+    got = sorted((a["meta"]["episode"], a["meta"]["frame"], b["meta"]["frame"]) for w in range(workers)
+                 for a, b in st.worker_items(w, np.random.default_rng(0)))
+    ep0 = [0, 1, 2, 4, 5, 6, 8, 9, 10, 11]
+    assert got == [(0, f, f + 2) for f in ep0 if f + 2 in ep0] + [(1, f, f + 2) for f in range(7)]
 
 
 def test_lateral_cameras_correct_steer_and_angle(three_camera_data):
@@ -63,7 +78,7 @@ def test_lateral_cameras_correct_steer_and_angle(three_camera_data):
     dm.setup()
     stream = dm.train_dataloader().stream
     stream.shuffle = False
-    views = list(stream._items(stream.slot_shards(0, 0)))
+    views = list(stream.worker_items(0, np.random.default_rng(0)))
     central, left, right = views[0], views[1], views[2]
     assert central["key"] == left["key"] == right["key"]
     corr = steer_correction(central["speed"])
@@ -87,43 +102,35 @@ def test_steer_correction_original_rule():
     assert math.isclose(steer_correction(v), expected)
 
 
-def test_assign_shards_balanced_and_disjoint():
-    counts = [50, 40, 40, 30, 20, 10, 10]
-    slots = assign_shards(counts, 3)
-    flat = sorted(i for s in slots for i in s)
-    assert flat == list(range(len(counts)))
-    loads = [sum(counts[i] for i in s) for s in slots]
+def test_assign_parts_balanced_and_disjoint():
+    counts = [[50], [40], [40], [30], [20], [10], [10]]
+    slots = assign_parts(counts, 3)
+    assert sorted(p for s in slots for p in s) == [(i, 0) for i in range(len(counts))]
+    loads = [sum(counts[i][j] for i, j in s) for s in slots]
     assert max(loads) - min(loads) <= 10
+    # a shard's parts go to distinct slots
+    split = assign_parts([[25, 25], [20, 20], [15, 14], [5, 5]], 2)
+    assert all(len({i for i, _ in s}) == len(s) == 4 for s in split)
+    assert [sum([[25, 25], [20, 20], [15, 14], [5, 5]][i][j] for i, j in s) for s in split] == [65, 64]
 
 
-@pytest.mark.parametrize("world,workers", [(2, 1), (2, 2), (1, 2)])
-def test_ranks_and_workers_read_each_sample_once(frames_data, world, workers):
-    manifest = read_manifest(frames_data)
-    urls, shards = shard_urls(frames_data, manifest)
-    spec = StreamSpec()
-    counts = [spec.samples_in(s) for s in shards]
-    seen = []
+@pytest.mark.parametrize("world,workers", [(2, 1), (2, 2), (1, 2), (1, 3)])
+@pytest.mark.parametrize("pairs", [False, True])
+def test_ranks_and_workers_read_each_sample_once(three_camera_data, world, workers, pairs):
+    manifest = read_manifest(three_camera_data)
+    urls, shards = shard_urls(three_camera_data, manifest)
+    spec = StreamSpec(pairs=pairs, offset=5, cameras=("central", "left"))
+    seen, made = [], []
     for rank in range(world):
         for worker in range(workers):
-            st = ShardStream(urls, counts, spec, batch_size=8, rank=rank, world_size=world, num_workers=workers)
-            seen += [v["key"] for v in st._items(st.slot_shards(rank, worker))]
-    assert len(seen) == len(set(seen)) == 160
-
-
-def test_epochs_reshuffle_but_reproducibly(frames_data):
-    def order(seed):
-        dm = ShardDataModule(str(frames_data), batch_size=40, num_workers=0, seed=seed)
-        dm.setup()
-        loader = dm.train_dataloader()
-        return [[k for b in loader for k in b["key"]] for _ in range(2)]
-    a, b = order(0), order(0)
-    assert a == b and a[0] != a[1] and sorted(a[0]) == sorted(a[1])
-
-
-def test_worker_processes_cover_epoch(frames_data):
-    dm = ShardDataModule(str(frames_data), batch_size=10, num_workers=2)
-    keys = [k for b in _all_batches(dm) for k in b["key"]]
-    assert len(keys) == len(set(keys)) == 160
+            st = ShardStream(urls, shards, spec, batch_size=8, rank=rank, world_size=world, num_workers=workers)
+            items = list(st.worker_items(worker, np.random.default_rng(rank)))
+            made.append(len(items))
+            seen += [(v[0]["key"], v[1]["key"], v[0]["url"]) if pairs else (v["key"], v["meta"]["labels"]["pose"]["x"])
+                     for v in items]
+    assert made == st.loads  # the counts each rank plans its batches with
+    expected = 2 * (3 * (30 - 5) if pairs else 90)  # two cameras
+    assert len(seen) == expected and len(set(seen)) == expected // 2
 
 
 # ---- bad input: one line, naming the file and the key
@@ -179,7 +186,7 @@ def test_not_a_tar(frames_data, tmp_path):
 def test_writer_refuses_a_frame_without_contract_key(tmp_path):
     frames = episode(0, 4, np.random.default_rng(0))
     del frames[2]["meta"]["speed"]
-    with pytest.raises(DatasetError, match="frame 2 of episode 0 lacks meta key 'speed'"):
+    with pytest.raises(DatasetError, match="s.tar: sample 'e000000_f000002': meta.json lacks key 'speed'$"):
         write_shard(tmp_path / "s.tar", [frames])
     assert not list(tmp_path.iterdir())
 
