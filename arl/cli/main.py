@@ -94,7 +94,7 @@ def _data_subset(args) -> None:
     from arl.data.subset import make_subset
 
     m = make_subset(args.data, args.out, fraction=args.fraction, hours=args.hours, seed=args.seed,
-                    window=args.window, sigma=args.sigma)
+                    window=args.window, sigma=args.sigma, oversample=args.oversample)
     print(f"wrote {m['frames']} frames ({m['hours']:.3f} h) in {m['config']['windows']} windows of "
           f"{m['episodes']} episodes to {args.out}")
 
@@ -179,7 +179,8 @@ def parser() -> argparse.ArgumentParser:
     stats.add_argument("--png", help="also plot the distributions to this PNG")
     stats.set_defaults(func=_data_stats)
 
-    subset = dsub.add_parser("subset", help="a labelled subset of contiguous clips, heading angle ~ Gaussian")
+    subset = dsub.add_parser("subset", help="a labelled subset of contiguous clips, heading angle ~ Gaussian, "
+                                            "positives of every hazard kept")
     subset.add_argument("data")
     size = subset.add_mutually_exclusive_group(required=True)
     size.add_argument("--fraction", type=float, help="of the source frames, e.g. 0.01")
@@ -188,6 +189,9 @@ def parser() -> argparse.ArgumentParser:
     subset.add_argument("--seed", type=int, default=0)
     subset.add_argument("--window", type=int, default=30, help="frames per clip")
     subset.add_argument("--sigma", type=float, help="target std of the angle in rad (default: the data's)")
+    subset.add_argument("--oversample", type=float, default=1.0, metavar="F",
+                        help="positives of every binary affordance at F times their share of the source "
+                             "(default 1: in proportion)")
     subset.set_defaults(func=_data_subset)
 
     merge = dsub.add_parser("merge", help="one dataset folder over several collected parts (shards hard-linked)")

@@ -1,12 +1,15 @@
-"""``arl data subset``: a small labelled set of contiguous clips with a balanced heading angle.
+"""``arl data subset``: a small labelled set of contiguous clips, stratified by heading
+angle and hazards.
 
 The paper's 1% and 10% labelled sets were drawn so that the relative heading angle is
 roughly Gaussian around 0: a uniform draw would be dominated by straight driving (and
 skewed by the town's turns), and the probe would learn little about larger angles.
-Clips (windows of consecutive frames) rather than single frames keep the subset usable
-for objectives that need (t, t+k) pairs. Windows are visited in a seeded, weighted
-random order (favouring angles the data has fewer of than the target) and taken while
-they fill the target histogram rather than overfill it; see ``choose``.
+Hazards are rarer still and come in runs: a 1% draw of clips can easily hold none of
+them, so the positives of every binary affordance are a target of their own, their
+share of the source (``oversample=1``) or a multiple of it. Clips (windows of
+consecutive frames) rather than single frames keep the subset usable for objectives
+that need (t, t+k) pairs. Windows are visited in a seeded, weighted random order
+(favouring angles the data has fewer of than the target); see ``choose``.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .format import DatasetError, read_manifest
+from .format import BINARY_AFFORDANCES, DatasetError, read_manifest
 from .scan import dataset_samples, key_prefix, new_output_folder, sample_meta, shard_samples
 from .writer import write_manifest, write_shard
 
@@ -27,6 +30,7 @@ class Window:
     shard: str
     keys: list[str]
     angles: np.ndarray
+    positives: np.ndarray  # positive frames per binary affordance (BINARY_AFFORDANCES' order)
 
 
 def windows_of(folder: Path, manifest: dict, length: int) -> list[Window]:
@@ -38,10 +42,12 @@ def windows_of(folder: Path, manifest: dict, length: int) -> list[Window]:
         here = (shard["name"], meta["episode"], meta["frame"])
         if last is None or here[:2] != last[:2] or here[2] != last[2] + 1:
             runs.append((shard["name"], []))
-        runs[-1][1].append((raw["__key__"], float(meta["affordances"]["relative_angle"])))
+        aff = meta["affordances"]
+        runs[-1][1].append((raw["__key__"], float(aff["relative_angle"]), [int(aff[k]) for k in BINARY_AFFORDANCES]))
         last = here
-    return [Window(name, [k for k, _ in run[i:i + length]], np.array([a for _, a in run[i:i + length]]))
-            for name, run in runs for i in range(0, len(run), length)]
+    return [Window(name, [k for k, _, _ in part], np.array([a for _, a, _ in part]),
+                   np.array([p for _, _, p in part]).sum(axis=0))
+            for name, run in runs for part in (run[i:i + length] for i in range(0, len(run), length))]
 
 
 def gaussian_mass(edges: np.ndarray, sigma: float) -> np.ndarray:
@@ -51,13 +57,21 @@ def gaussian_mass(edges: np.ndarray, sigma: float) -> np.ndarray:
     return mass / mass.sum()
 
 
-def choose(windows: list[Window], target_frames: int, sigma: float, seed: int, bins: int = 30) -> list[Window]:
-    """Windows for ``target_frames`` frames whose angle histogram follows N(0, sigma).
+def choose(windows: list[Window], target_frames: int, sigma: float, seed: int, positives: np.ndarray | None = None,
+           bins: int = 30) -> list[Window]:
+    """Windows for ``target_frames`` frames whose angle histogram follows N(0, sigma) and,
+    with ``positives``, that hold about that many positive frames per binary affordance.
 
     Candidates come in a weighted random order (Efraimidis-Spirakis keys, weight = the
-    window's mean ratio of target to data density); a candidate is taken while at
-    least half of its frames fall in bins still short of the target histogram. Should
-    that leave the subset short (the data lacks some angles), the order fills it up.
+    window's mean ratio of target to data density). A window is taken only when it
+    brings every affordance's positives closer to their target (or leaves them), so that
+    each ends within half a window of it, unless the frames run out first; the windows
+    that close a shortfall of positives are taken first, and an affordance whose target
+    is at least one frame takes its first window of positives even when that overshoots
+    (a subset without any positive could not measure it). Within that, a candidate is
+    taken while at least half of its frames fall in angle bins still short of the target
+    histogram; should that leave the subset short (the data lacks some angles, or
+    windows free of positives), the order fills it up.
     """
     angles = np.concatenate([w.angles for w in windows])
     edges = np.histogram_bin_edges(angles, bins)
@@ -71,17 +85,32 @@ def choose(windows: list[Window], target_frames: int, sigma: float, seed: int, b
     weights = np.maximum(counts @ ratio / lengths, 1e-300)
     keys = np.log(np.random.default_rng(seed).random(len(windows))) / weights
     order = np.argsort(-keys, kind="stable")
+    pos = np.stack([w.positives for w in windows]).astype(float)
+    need_pos = None if positives is None else np.asarray(positives, float)
     need = target * target_frames
-    have = np.zeros(bins)
+    have, have_pos = np.zeros(bins), np.zeros(pos.shape[1])
     picked: dict[int, None] = {}  # ordered set
-    for strict in (True, False):
+    # passes: which windows, and whether they keep to the angle histogram
+    modes = ["shortfall", "first"] if need_pos is not None else []
+    for mode, strict in [(m, st) for m in [*modes, "fill", "any"] for st in (True, False)]:
         for i in order:
             if have.sum() >= target_frames:
                 break
+            if i in picked:
+                continue
+            if need_pos is not None and mode != "any":
+                away = np.abs(have_pos + pos[i] - need_pos) > np.abs(have_pos - need_pos)
+                if mode == "first":  # an affordance without positives yet takes its first window
+                    away &= ~((have_pos == 0) & (need_pos >= 1))
+                if away.any():
+                    continue
+                if mode != "fill" and not (pos[i] > 0)[have_pos < need_pos].any():
+                    continue  # closes no shortfall of positives
             over = np.maximum(0, have + counts[i] - need).sum() - np.maximum(0, have - need).sum()
-            if i not in picked and (not strict or over <= lengths[i] / 2):
+            if not strict or over <= lengths[i] / 2:
                 picked[i] = None
                 have += counts[i]
+                have_pos += pos[i]
     return [windows[i] for i in picked]
 
 
@@ -112,16 +141,29 @@ def _write(src: Path, out: Path, manifest: dict, picked: list[Window]) -> tuple[
     return shards, episodes
 
 
+def positive_targets(windows: list[Window], target_frames: int, oversample: float) -> dict[str, int]:
+    """Positive frames per binary affordance for a subset of ``target_frames``: their share
+    of the source times ``oversample``, at most what the source holds."""
+    frames = sum(len(w.keys) for w in windows)
+    held = np.sum([w.positives for w in windows], axis=0)
+    return {k: int(min(n, target_frames, round(oversample * n / frames * target_frames)))
+            for k, n in zip(BINARY_AFFORDANCES, held.tolist())}
+
+
 def make_subset(src: str | Path, out: str | Path, *, fraction: float | None = None,
                 hours: float | None = None, seed: int = 0, window: int = 30,
-                sigma: float | None = None) -> dict:
-    """Write the subset as a dataset folder (central camera only); returns its manifest."""
+                sigma: float | None = None, oversample: float = 1.0) -> dict:
+    """Write the subset as a dataset folder (central camera only); returns its manifest.
+    ``oversample``: the positives of every binary affordance at that many times their
+    share of the source (1: in proportion)."""
     src = Path(src)
     manifest = read_manifest(src)
     if (fraction is None) == (hours is None):
         raise DatasetError(f"{src}: give exactly one of fraction or hours")
     if window < 1:
         raise DatasetError(f"{src}: window must be at least 1 frame, not {window}")
+    if not oversample > 0:
+        raise DatasetError(f"{src}: oversample must be a factor above 0 (1: positives in proportion), not {oversample}")
     fps = float(manifest.get("fps", 20.0))
     target = round(fraction * manifest["frames"]) if fraction is not None else round(hours * 3600 * fps)
     if not 1 <= target <= manifest["frames"]:
@@ -129,10 +171,15 @@ def make_subset(src: str | Path, out: str | Path, *, fraction: float | None = No
     windows = windows_of(src, manifest, window)
     angles = np.concatenate([w.angles for w in windows])
     sigma = float(sigma if sigma is not None else max(angles.std(), 1e-3))
-    picked = choose(windows, target, sigma, seed)
+    positives = positive_targets(windows, target, oversample)
+    picked = choose(windows, target, sigma, seed, np.array(list(positives.values())))
     out = new_output_folder(out, src)
     shards, episodes = _write(src, out, manifest, picked)
+    held = np.sum([w.positives for w in windows], axis=0).tolist()
     config = {"source": str(src.resolve()), "fraction": fraction, "hours": hours, "seed": seed,
               "window": window, "sigma": sigma, "windows": len(picked),
+              "positives": {"stratified": "in proportion" if oversample == 1 else "oversampled",
+                            "oversample": oversample, "target": positives,
+                            "source_share": {k: n / manifest["frames"] for k, n in zip(BINARY_AFFORDANCES, held)}},
               "source_config": manifest.get("config", {})}
     return write_manifest(out, shards, fps=fps, sensors=["central"], config=config, episodes=episodes)

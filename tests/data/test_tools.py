@@ -19,7 +19,7 @@ from arl.data.check import check_dataset
 from arl.data.format import ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, DatasetError, read_manifest
 from arl.data.merge import merge_datasets
 from arl.data.stats import dataset_stats, table
-from arl.data.subset import make_subset, windows_of
+from arl.data.subset import choose, make_subset, windows_of
 from arl.data.synthetic import episode, make_dataset
 from arl.data.writer import sha256_of, write_manifest, write_shard
 
@@ -435,3 +435,70 @@ def test_a_dataset_of_an_older_format_version_is_one_line_to_collect_again(clean
     assert _cli("data", "stats", str(old)) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: {old}: dataset format version 1") and "collect it again" in err[0]
+
+
+@pytest.fixture(scope="module")
+def hazards(tmp_path_factory) -> Path:
+    """100 episodes x 60 frames with hazards placed by hand: pedestrian positives on frames
+    17-36 of episodes 0-9 (200, 3.3 %), vehicle on frames 5-19 of episodes 20-25 (90,
+    1.5 %), red light on frames 25-54 of episodes 40-59 (600, 10 %); psi as synthesised,
+    with a heading offset of +0.2 rad in a third of the episodes (many right bends)."""
+    out = tmp_path_factory.mktemp("hazards")
+    spans = {"pedestrian_hazard": (range(0, 10), range(17, 37)), "vehicle_hazard": (range(20, 26), range(5, 20)),
+             "red_light": (range(40, 60), range(25, 55))}
+    eps = []
+    for e in range(100):
+        frames = episode(e, 60, np.random.default_rng(e))
+        for f, fr in enumerate(frames):
+            fr["meta"]["affordances"]["relative_angle"] += 0.2 * (e % 3 == 0)
+            for k, (episodes, on) in spans.items():
+                fr["meta"]["affordances"][k] = int(e in episodes and f in on)
+        eps.append(frames)
+    shards = [write_shard(out / f"shard-{s:06d}.tar", eps[4 * s:4 * s + 4]) for s in range(25)]
+    write_manifest(out, shards, fps=20.0, sensors=["central"], config={"source": "hazards"}, episodes=100)
+    return out
+
+
+def _positives(folder: Path) -> dict[str, int]:
+    return {k: sum(m["affordances"][k] for _, _, m in _metas(folder)) for k in BINARY_AFFORDANCES}
+
+
+SHARE = {"pedestrian_hazard": 200 / 6000, "vehicle_hazard": 90 / 6000, "red_light": 600 / 6000}
+
+
+@pytest.mark.parametrize("oversample", [1.0, 3.0])
+def test_subset_keeps_the_positives_of_every_affordance(hazards, tmp_path, oversample):
+    """10 %: each affordance's positives within half a window (5 frames) of their share
+    of the source times ``oversample``, the manifest saying which; psi about as near a
+    Gaussian as the subsets of psi alone, and nearer than random windows."""
+    m = make_subset(hazards, tmp_path / "s", fraction=0.1, seed=0, window=10, oversample=oversample)
+    got = _positives(tmp_path / "s")
+    target = {k: round(oversample * SHARE[k] * 600) for k in BINARY_AFFORDANCES}
+    assert all(abs(got[k] - target[k]) <= 5 for k in BINARY_AFFORDANCES), (got, target)
+    assert m["labels"]["positives"] == got and 600 <= m["frames"] < 610
+    assert m["config"]["positives"] == {
+        "stratified": "in proportion" if oversample == 1 else "oversampled", "oversample": oversample,
+        "target": target, "source_share": SHARE}
+    sigma = m["config"]["sigma"]
+    picked = np.array([meta["affordances"]["relative_angle"] for _, _, meta in _metas(tmp_path / "s")])
+    windows = windows_of(hazards, read_manifest(hazards), 10)
+    psi_alone = np.concatenate([w.angles for w in choose(windows, 600, sigma, seed=0)])
+    rng = np.random.default_rng(0)
+    random_ks = [_ks_to_normal(np.concatenate([windows[i].angles for i in rng.choice(len(windows), 60, replace=False)]),
+                               sigma) for _ in range(10)]
+    assert _ks_to_normal(picked, sigma) < min(_ks_to_normal(psi_alone, sigma) + 0.03, 0.5 * np.mean(random_ks))
+
+
+def test_a_one_percent_subset_holds_positives_of_every_affordance(hazards, tmp_path, capsys):
+    """60 frames: two pedestrian positives, one vehicle and six red-light ones in
+    proportion; a window of positives is ten frames, so each lands within one window
+    of its target, and none is left without positives."""
+    assert _cli("data", "subset", str(hazards), "--fraction", "0.01", "--window", "10",
+                "--out", str(tmp_path / "s")) == 0
+    got = _positives(tmp_path / "s")
+    assert all(0 < got[k] <= round(SHARE[k] * 60) + 10 for k in BINARY_AFFORDANCES), got
+    config = json.loads((tmp_path / "s" / "manifest.json").read_text())["config"]
+    assert config["positives"]["stratified"] == "in proportion"
+    assert _cli("data", "subset", str(hazards), "--fraction", "0.01", "--oversample", "0",
+                "--out", str(tmp_path / "bad")) == 2
+    assert "oversample must be a factor above 0" in capsys.readouterr().err
