@@ -14,7 +14,7 @@ datasets: {}          # key -> dataset preset (conf/dataset/<scale.prefix><prese
 pretrain: []          # rows: {label, objective, dataset: a datasets key}
 labelled: null        # {from: a datasets key, labels: a key of scale.labels}
 test: null            # a datasets key
-probe: null           # {mode: linear|finetune, seeds: [...]}
+probe: null           # {mode: linear|finetune, seeds: [...], inputs: [joint, image] (default joint)}
 drive: null           # {traffic: [...], conditions: [{town, weather}], end_to_end: [...]}
 report:
   dir: ${out_dir}/report

@@ -26,12 +26,15 @@ TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain"
 # the sections of a recipe that are lists or maps of their own
 PRETRAIN_ROW = {"label", "objective", "dataset"}
 DRIVE = {"traffic", "conditions", "end_to_end"}
+PROBE = {"mode", "seeds", "inputs"}
 
 
 def check_recipe(cfg: DictConfig) -> None:
     check_keys(cfg, TOP_LEVEL, "")
     for i, row in enumerate(cfg.pretrain):
         check_keys(row, PRETRAIN_ROW, f"pretrain[{i}].")
+    if cfg.probe:
+        check_keys(cfg.probe, PROBE, "probe.")
     if cfg.drive:
         check_keys(cfg.drive, DRIVE, "drive.")
 

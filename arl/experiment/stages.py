@@ -88,23 +88,31 @@ def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, Path]:
 
 
 def probe(cfg, encoders: dict[str, Path], labelled: dict[str, Path], test: Path, run: Runner) -> dict[str, Path]:
-    """Probe runs by row name (one row per encoder and labelled set); seeds in subfolders."""
+    """Probe runs by row name (one row per encoder, labelled set and probe input); seeds
+    in subfolders. ``probe.inputs`` (default joint) may add image-only probes, whose rows
+    arl-report names "... (image only)"."""
+    from arl.report.probes import INPUTS_SUFFIX
+
     s, p = cfg.scale, cfg.probe
+    inputs = p.get("inputs") or ["joint"]
     rows = {}
     for key, labels in labelled.items():
         for label, ckpt in encoders.items():
-            row = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
-            folder = Path(cfg.out_dir) / "probe" / _folder_name(row)
-            rows[row] = folder
-            seeds = [seed for seed in p.seeds if not (folder / f"seed{seed}" / "metrics.json").exists()]
-            if not seeds:
-                continue
-            run(f"probe {row}", [
-                "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}", f"mode={p.mode}",
-                f"data.train={labels}", f"data.test={test}", f"steps={s.probe_steps[p.mode]}",
-                f"batch_size={s.probe_batch_size}", f"label={row}", f"trainer={s.trainer}",
-                f"data.num_workers={s.loader_workers}", f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}",
-                "progress=false", *_launcher(cfg)])
+            for what in [inputs] if isinstance(inputs, str) else inputs:
+                base = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
+                row = base + INPUTS_SUFFIX.get(what, f" ({what})")
+                name = _folder_name(base) + ("" if what == "joint" else f"_{what}_only")
+                folder = Path(cfg.out_dir) / "probe" / name
+                rows[row] = folder
+                seeds = [seed for seed in p.seeds if not (folder / f"seed{seed}" / "metrics.json").exists()]
+                if not seeds:
+                    continue
+                run(f"probe {row}", [
+                    "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}", f"mode={p.mode}",
+                    f"inputs={what}", f"data.train={labels}", f"data.test={test}", f"steps={s.probe_steps[p.mode]}",
+                    f"batch_size={s.probe_batch_size}", f"label={base}", f"trainer={s.trainer}",
+                    f"data.num_workers={s.loader_workers}", f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}",
+                    "progress=false", *_launcher(cfg)])
     return rows
 
 

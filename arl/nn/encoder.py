@@ -81,6 +81,11 @@ class Encoder(nn.Module):
     def forward(self, image: torch.Tensor, speed: torch.Tensor, command: torch.Tensor) -> torch.Tensor:
         return self.join_measurements(self.image_features(image), speed, command)
 
+    def measurement_parameters_requires_grad_(self, requires_grad: bool) -> None:
+        """The speed and command branches and the join, which ``image_features`` skips."""
+        for part in (self.speed_mlp, self.command_mlp, self.join):
+            part.requires_grad_(requires_grad)
+
     def encode(self, image, speed, command, return_image_features: bool = False):
         """z and, on request, the pooled image features, from one trunk pass."""
         feat = self.image_features(image)

@@ -19,28 +19,49 @@ from arl.data.format import COMMANDS
 from arl.registry import registry
 
 WEIGHTS, SPEC = "affordance_model.pt", "affordance_model.yaml"
+# what the heads see: the encoder's z of image, speed and command (the paper), or the
+# image features alone (a control: how much of a score the measurements give away)
+INPUTS = ("joint", "image")
 
 
 def affordances_by_name(names) -> list:
     return [registry("affordances").get(n) for n in names]
 
 
-class AffordanceModel(nn.Module):
-    """Encoder -> z -> one head per affordance (linear probe or the fine-tuning MLP)."""
+def check_inputs(inputs: str) -> str:
+    if inputs not in INPUTS:
+        raise ConfigError(f"inputs: '{inputs}' is not one of {', '.join(INPUTS)}")
+    return inputs
 
-    def __init__(self, encoder: nn.Module, encoder_spec: dict, affordances: list, mode: str):
+
+def heads_input(encoder: nn.Module, inputs: str, image, speed, command) -> torch.Tensor:
+    """What the heads of an ``inputs`` model see; ``image`` never looks at speed or command."""
+    if inputs == "image":
+        return encoder.image_features(image)
+    return encoder(image, speed, command)
+
+
+class AffordanceModel(nn.Module):
+    """Encoder -> z (or, with ``inputs="image"``, its image features) -> one head per
+    affordance (linear probe or the fine-tuning MLP)."""
+
+    def __init__(self, encoder: nn.Module, encoder_spec: dict, affordances: list, mode: str, inputs: str = "joint"):
         super().__init__()
         if mode not in ("linear", "finetune"):
             raise ConfigError(f"mode: '{mode}' is not one of linear, finetune")
         self.encoder, self.encoder_spec, self.mode = encoder, dict(encoder_spec), mode
+        self.inputs = check_inputs(inputs)
         self.affordances = list(affordances)
-        self.heads = nn.ModuleDict({a.name: a.head(encoder.out_dim, mode) for a in self.affordances})
+        width = encoder.image_dim if inputs == "image" else encoder.out_dim
+        self.heads = nn.ModuleDict({a.name: a.head(width, mode) for a in self.affordances})
+        if inputs == "image":  # the measurement branches take no part: nothing trains them (DDP wants to know)
+            encoder.measurement_parameters_requires_grad_(False)
 
     def forward_features(self, z: torch.Tensor) -> dict[str, torch.Tensor]:
         return {name: head(z) for name, head in self.heads.items()}
 
     def forward(self, image, speed, command) -> dict[str, torch.Tensor]:
-        return self.forward_features(self.encoder(image, speed, command))
+        return self.forward_features(heads_input(self.encoder, self.inputs, image, speed, command))
 
     @torch.no_grad()
     def predict(self, images: np.ndarray, speed: np.ndarray, command: np.ndarray) -> dict[str, np.ndarray]:
@@ -58,7 +79,7 @@ class AffordanceModel(nn.Module):
         state = {k: v.detach().cpu().contiguous() for k, v in self.state_dict().items()}
         save_torch(state, run_dir / WEIGHTS)
         spec = {"encoder": self.encoder_spec, "affordances": [a.name for a in self.affordances],
-                "mode": self.mode, "commands": list(COMMANDS)}
+                "mode": self.mode, "inputs": self.inputs, "commands": list(COMMANDS)}
         (run_dir / SPEC).write_text(yaml.safe_dump(spec, sort_keys=False))
 
     @classmethod
@@ -69,7 +90,7 @@ class AffordanceModel(nn.Module):
             raise ConfigError(f"{run_dir}: not an arl-probe run (no {SPEC} and {WEIGHTS} in it)")
         spec = yaml.safe_load(spec_path.read_text())
         model = cls(build_plugin("encoders", spec["encoder"]), spec["encoder"],
-                    affordances_by_name(spec["affordances"]), spec["mode"])
+                    affordances_by_name(spec["affordances"]), spec["mode"], spec.get("inputs", "joint"))
         try:
             model.load_state_dict(torch.load(weights, map_location=map_location, weights_only=True))
         except Exception as exc:

@@ -25,11 +25,11 @@ from arl.nn.load import encoder_spec, load_encoder
 from arl.probe.features import cached_features
 from arl.probe.fit import FineTuner, fit_linear, fit_statistics, predict_stream
 from arl.probe.labels import read_labels
-from arl.probe.model import AffordanceModel, affordances_by_name
+from arl.probe.model import AffordanceModel, affordances_by_name, check_inputs
 
 log = logging.getLogger("arl.probe")
 
-TOP_LEVEL = {"stage", "seed", "out_dir", "encoder_ckpt", "mode", "affordances", "data", "steps", "batch_size",
+TOP_LEVEL = {"stage", "seed", "out_dir", "encoder_ckpt", "mode", "inputs", "affordances", "data", "steps", "batch_size",
              "lr", "lr_milestones", "lr_gamma", "freeze_bn", "feature_cache", "label", "progress",
              "trainer", "logger", "callbacks", "experiment", "debug"}
 DATA_KEYS = {"train", "test", "num_workers", "shuffle_buffer", "on_error"}
@@ -79,6 +79,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     check_keys(cfg.data, DATA_KEYS, "data.")
     if cfg.mode not in ("linear", "finetune"):
         raise ConfigError(f"mode: '{cfg.mode}' is not one of linear, finetune")
+    inputs = check_inputs(cfg.inputs)
     for key in ("train", "test"):
         if not cfg.data[key]:
             raise ConfigError(f"data.{key} is not set: give a dataset folder")
@@ -87,11 +88,11 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     L.seed_everything(cfg.seed, workers=True, verbose=False)
     affordances = affordances_by_name(cfg.affordances)
     encoder = load_encoder(cfg.encoder_ckpt)
-    model = AffordanceModel(encoder, encoder_spec(cfg.encoder_ckpt), affordances, cfg.mode)
+    model = AffordanceModel(encoder, encoder_spec(cfg.encoder_ckpt), affordances, cfg.mode, inputs)
     optim = {"lr": cfg.lr, "lr_milestones": list(cfg.lr_milestones), "lr_gamma": cfg.lr_gamma}
     data = cfg.data
     if cfg.mode == "linear":
-        kw = {"num_workers": data.num_workers, "progress": bool(cfg.progress)}
+        kw = {"num_workers": data.num_workers, "progress": bool(cfg.progress), "inputs": inputs}
         train = cached_features(encoder, cfg.encoder_ckpt, data.train, affordances, cfg.feature_cache, **kw)
         test = cached_features(encoder, cfg.encoder_ckpt, data.test, affordances, cfg.feature_cache, **kw)
         fit_linear(model, train, steps=cfg.steps, batch_size=cfg.batch_size, seed=cfg.seed,
@@ -117,7 +118,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     (run_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=1))
     write_predictions(run_dir / "predictions.csv", keys, affordances, labels, preds)
     model.save(run_dir)
-    about = {**describe_encoder(cfg.encoder_ckpt), "mode": cfg.mode, "seed": cfg.seed,
+    about = {**describe_encoder(cfg.encoder_ckpt), "mode": cfg.mode, "inputs": inputs, "seed": cfg.seed,
              "encoder_ckpt": str(cfg.encoder_ckpt), "train": str(data.train), "test": str(data.test),
              "train_frames": n_train, "test_frames": len(keys)}
     if cfg.label:

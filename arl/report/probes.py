@@ -12,6 +12,7 @@ PRETRAINING = {"none": "No pre-training", "imagenet": "ImageNet", "stdim": "Cont
                "forward": "Forward", "inverse": "Inverse", "bc": "Behaviour Cloning"}
 ORDER = list(PRETRAINING)
 SHORT = {"pedestrian_hazard": "hp", "vehicle_hazard": "hv", "red_light": "hr"}
+INPUTS_SUFFIX = {"joint": "", "image": " (image only)"}  # a probe's ``inputs`` in its row name
 
 
 def find_runs(folders) -> list[Path]:
@@ -49,11 +50,12 @@ def probe_table(folders) -> tuple[list[Row], list[Column]]:
     runs = find_runs(folders)
     if not runs:
         raise FileNotFoundError(f"no arl-probe runs (metrics.json + probe.json) under {', '.join(map(str, folders))}")
-    groups: dict[str, list[dict]] = {}
+    groups: dict[tuple[str, str], list[dict]] = {}
     columns: dict[str, Column] = {}
     for run in runs:
         metrics = json.loads((run / "metrics.json").read_text())
-        label = json.loads((run / "probe.json").read_text())["label"]
+        about = json.loads((run / "probe.json").read_text())
+        label, inputs = about["label"], about.get("inputs", "joint")
         flat = {}
         for name, m in metrics.items():
             if "f1" in m:
@@ -65,12 +67,17 @@ def probe_table(folders) -> tuple[list[Row], list[Column]]:
                     key = f"{name}.{part}"
                     columns.setdefault(key, Column(key, part, "MAE°", False, 1.0, 2))
                     flat[key] = m["mae_deg"].get(part)
-        groups.setdefault(label, []).append(flat)
+        groups.setdefault((label, inputs), []).append(flat)
     cols = sorted(columns.values(), key=lambda c: (c.group != "F1", list(columns).index(c.key)))
     rows = []
-    for label in paper_order(groups):
-        row = Row(row_label(label))
-        for col in cols:
-            row.values[col.key] = [flat.get(col.key) for flat in groups[label]]
-        rows.append(row)
+    # an encoder's image-only probes right below its joint ones
+    kinds = [*INPUTS_SUFFIX, *sorted({inputs for _, inputs in groups} - INPUTS_SUFFIX.keys())]
+    for label in paper_order(dict.fromkeys(label for label, _ in groups)):
+        for inputs in kinds:
+            if (label, inputs) not in groups:
+                continue
+            row = Row(row_label(label) + INPUTS_SUFFIX.get(inputs, f" ({inputs})"))
+            for col in cols:
+                row.values[col.key] = [flat.get(col.key) for flat in groups[label, inputs]]
+            rows.append(row)
     return rows, cols

@@ -9,7 +9,7 @@ pretrain:
   - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: one_percent}
 test: test
-probe: {mode: linear, seeds: [0]}
+probe: {mode: linear, seeds: [0], inputs: [joint]}
 scale:
   pretrain_steps: 300
   lr_halve_at: 225

@@ -12,4 +12,4 @@ pretrain:
   - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: one_percent}
 test: test
-probe: {mode: linear, seeds: [0, 1, 2]}
+probe: {mode: linear, seeds: [0, 1, 2], inputs: [joint]}

@@ -14,4 +14,4 @@ pretrain:
   - {label: inverse random, objective: inverse, dataset: random}
 labelled: {from: expert, labels: one_percent}
 test: test
-probe: {mode: linear, seeds: [0, 1, 2]}
+probe: {mode: linear, seeds: [0, 1, 2], inputs: [joint]}

@@ -13,7 +13,7 @@ pretrain:
   - {label: bc, objective: bc, dataset: expert}
 labelled: {from: expert, labels: ten_percent}
 test: test
-probe: {mode: finetune, seeds: [0]}
+probe: {mode: finetune, seeds: [0], inputs: [joint]}
 drive:
   traffic: [empty, regular, dense]
   conditions: [{town: town01, weather: train}, {town: town02, weather: new}]

@@ -12,7 +12,7 @@ pretrain:
   - {label: 50 h data, objective: bc, dataset: h50}
 labelled: {from: h50, labels: [half_hour, five_hours]}
 test: test
-probe: {mode: finetune, seeds: [0]}
+probe: {mode: finetune, seeds: [0], inputs: [joint]}
 drive:
   traffic: [empty, regular, dense]
   conditions: [{town: town01, weather: train}, {town: town02, weather: new}]

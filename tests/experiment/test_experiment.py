@@ -107,3 +107,16 @@ def test_recipe_sections_are_strict():
         cfg.pretrain[1].data = "expert"
     with pytest.raises(ConfigError, match=r"pretrain\[1\].data: unknown key"):
         check_recipe(cfg)
+
+
+@pytest.mark.cli
+def test_image_only_probes_beside_the_joint_ones(tmp_path):
+    """probe.inputs=[joint,image]: each encoder is probed both ways, the image-only runs
+    in their own folders with the encoder's row label (arl-report adds "(image only)")."""
+    out = tmp_path / "exp"
+    run_cli("arl-experiment", "recipe=quickstart", "dry_run=true", f"out_dir={out}",
+            f"dataset_dir={tmp_path / 'data'}", "probe.inputs=[joint,image]")
+    probes = [line for line in (out / "commands.log").read_text().splitlines() if line.startswith("arl-probe")]
+    bc = [line.split() for line in probes if "label=bc" in line.split()]
+    assert sorted(next(a for a in args if a.startswith("inputs=")) for args in bc) == ["inputs=image", "inputs=joint"]
+    assert any(f"out_dir={out}/probe/bc_image_only" in args for args in bc)

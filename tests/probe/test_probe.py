@@ -1,7 +1,11 @@
 """Affordance learning: metrics against scikit-learn, probes with known answers, tables."""
 
+import io
 import json
 import math
+import shutil
+import tarfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +16,7 @@ from sklearn.metrics import f1_score
 from arl.config import ConfigError, build_plugin
 from arl.data.format import DatasetError
 from arl.data.format import regime
-from arl.probe.affordance import BinaryAffordance, angle_mae_split, f1_positive
+from arl.probe.affordance import AngleAffordance, BinaryAffordance, angle_mae_split, f1_positive
 from arl.probe.fit import fit_linear
 from arl.probe.model import AffordanceModel, affordances_by_name
 from arl.registry import registry
@@ -250,3 +254,142 @@ def test_probe_callback_logs_metrics(frames_data, tmp_path):
     metrics = cb.probe(enc)
     assert set(metrics) == set(FOUR) and enc.training
     assert cb._frames["test"].any() and not cb._frames["test"].all()
+
+
+# ---- the image-only control
+
+def test_an_image_only_model_gets_no_speed_or_command():
+    """``inputs=image``: the heads see the encoder's image features, so speed and command
+    change nothing (and their branches never run); the joint model does see them."""
+    torch.manual_seed(0)
+    image = torch.randint(0, 255, (4, 3, 88, 200), dtype=torch.uint8)
+    speed, command = torch.tensor([0.0, 1.0, 5.0, 9.0]), torch.tensor([0, 1, 2, 3])
+    for inputs in ("image", "joint"):
+        enc = build_plugin("encoders", {"name": "tiny"})
+        model = AffordanceModel(enc, {"name": "tiny"}, affordances_by_name(FOUR), "finetune", inputs).eval()
+        calls = []
+        for part in (enc.speed_mlp, enc.command_mlp):
+            part.register_forward_hook(lambda *a: calls.append(1))
+        with torch.no_grad():
+            a, b = model(image, speed, command), model(image, speed.flip(0) + 3, (command + 1) % 4)
+        same = all(torch.equal(a[k], b[k]) for k in a)
+        assert same == (inputs == "image") and bool(calls) == (inputs == "joint")
+        if inputs == "image":
+            assert model.heads["red_light"][0].in_features == enc.image_dim
+            assert not any(p.requires_grad for p in enc.join.parameters())
+    with pytest.raises(ConfigError, match="inputs: 'speed' is not one of joint, image"):
+        AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR),
+                        "linear", "speed")
+
+
+@pytest.mark.parametrize("mode", ["linear", "finetune"])
+def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, tmp_path):
+    from arl.probe.run import run
+
+    ckpt = _encoder_run(tmp_path, "none", frames_data)
+    common = [f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", f"mode={mode}",
+              "steps=3" if mode == "finetune" else "steps=20", "batch_size=16"]
+    for inputs in ("joint", "image"):
+        out = tmp_path / inputs
+        run(_probe_cfg(out, *common, f"inputs={inputs}", f"feature_cache={tmp_path / 'cache'}"), out)
+        assert json.loads((out / "probe.json").read_text())["inputs"] == inputs
+        model = AffordanceModel.load(out)
+        assert model.inputs == inputs
+        pred = [model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, v), np.full(2, c)) for v, c in ((0, 0), (8, 3))]
+        if inputs == "image":
+            assert all(np.array_equal(pred[0][k], pred[1][k]) for k in FOUR)
+    if mode == "linear":
+        assert len(list((tmp_path / "cache").glob("*.pt"))) == 2  # the key holds the inputs
+
+
+def test_report_puts_image_only_rows_below_their_joint_rows(tmp_path):
+    for label, inputs, f1 in (("bc", "image", 0.5), ("none", "joint", 0.2), ("bc", "joint", 0.9), ("none", "image", 0.1)):
+        run = tmp_path / f"{label}_{inputs}"
+        run.mkdir()
+        (run / "metrics.json").write_text(json.dumps({"red_light": {"f1": f1}}))
+        (run / "probe.json").write_text(json.dumps({"label": label, "inputs": inputs}))
+    rows, _ = probe_table([tmp_path])
+    assert [r.label for r in rows] == ["No pre-training", "No pre-training (image only)", "Behaviour Cloning",
+                                       "Behaviour Cloning (image only)"]
+    assert rows[3].mean_std("red_light.f1") == (0.5, 0.0)
+
+
+# ---- the feature cache hides no damage
+
+def test_a_shard_damaged_after_caching_is_read_again(frames_data, tmp_path):
+    from arl.probe.run import run
+
+    data = Path(shutil.copytree(frames_data, tmp_path / "data"))
+    ckpt = _encoder_run(tmp_path, "none", frames_data)
+    common = [f"encoder_ckpt={ckpt}", f"data.train={data}", f"data.test={data}", "steps=5"]
+    run(_probe_cfg(tmp_path / "a", *common), tmp_path / "a")
+    shard = data / "shard-000002.tar"
+    shard.write_bytes(shard.read_bytes()[:30000])
+    with pytest.raises(DatasetError, match=rf"^{shard}: corrupt or truncated tar"):
+        run(_probe_cfg(tmp_path / "a", *common), tmp_path / "a")
+
+
+def test_an_unusable_cache_is_a_miss_with_a_warning(frames_data, tmp_path, caplog):
+    from arl.nn.load import load_encoder
+    from arl.probe.features import cache_key, cached_features
+
+    ckpt = _encoder_run(tmp_path, "none", frames_data)
+    encoder, affs = load_encoder(ckpt), affordances_by_name(FOUR)
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    (cache / f"{cache_key(ckpt, frames_data)}.pt").write_bytes(b"not a cache")
+    with caplog.at_level("WARNING", logger="arl.probe"):
+        got = cached_features(encoder, ckpt, frames_data, affs, str(cache), progress=False)
+    assert len(got["z"]) == 160 and "cannot be read" in caplog.text
+    assert torch.equal(torch.load(cache / f"{cache_key(ckpt, frames_data)}.pt", weights_only=True)["z"], got["z"])
+    blocker = tmp_path / "blocker"
+    blocker.write_text("")  # a file where the cache folder should be: unwritable even for root
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="arl.probe"):
+        got = cached_features(encoder, ckpt, frames_data, affs, str(blocker / "cache"), progress=False)
+    assert len(got["z"]) == 160 and "cannot be written" in caplog.text
+
+
+# ---- labels held to their kind
+
+def _with_meta(src, tmp_path, change):
+    """A copy of ``src`` whose sample e000001_f000003 has ``change`` applied to its meta.json."""
+    data = Path(shutil.copytree(src, tmp_path / "bad"))
+    shard = data / "shard-000001.tar"
+    with tarfile.open(shard) as tar:
+        members = [(m, tar.extractfile(m).read()) for m in tar.getmembers()]
+    with tarfile.open(shard, "w", format=tarfile.USTAR_FORMAT) as tar:
+        for m, payload in members:
+            if m.name == "e000001_f000003.meta.json":
+                meta = json.loads(payload)
+                change(meta)
+                payload = json.dumps(meta).encode()
+                m.size = len(payload)
+            tar.addfile(m, io.BytesIO(payload))
+    return data, shard
+
+
+@pytest.mark.parametrize("mode", ["linear", "finetune"])
+def test_a_hazard_label_of_2_is_named(mode, frames_data, tmp_path):
+    from arl.probe.run import run
+
+    data, shard = _with_meta(frames_data, tmp_path, lambda m: m["affordances"].update(red_light=2))
+    ckpt = _encoder_run(tmp_path, "none", frames_data)
+    with pytest.raises(DatasetError, match=rf"^{shard}: sample 'e000001_f000003': affordances.red_light = 2 "
+                                           r"is not 0 or 1$"):
+        run(_probe_cfg(tmp_path / "p", f"encoder_ckpt={ckpt}", f"data.train={data}", f"data.test={frames_data}",
+                       f"mode={mode}", "steps=3", "batch_size=8"), tmp_path / "p")
+
+
+def test_a_plugin_label_out_of_its_kind_is_named(frames_data, tmp_path):
+    from arl.probe.labels import read_labels
+
+    data, shard = _with_meta(frames_data, tmp_path, lambda m: m["labels"].update(route_progress="far"))
+    registry("affordances").register("progress", AngleAffordance("progress", key="labels.route_progress"))
+    try:
+        assert len(read_labels(frames_data, affordances_by_name(["progress"]))["progress"]) == 160
+        with pytest.raises(DatasetError, match=rf"^{shard}: sample 'e000001_f000003': labels.route_progress = 'far' "
+                                               r"is not a finite number \(affordance 'progress' learns it\)$"):
+            read_labels(data, affordances_by_name(["progress"]))
+    finally:
+        registry("affordances").unregister("progress")
