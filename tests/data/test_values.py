@@ -3,12 +3,9 @@
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import re
-import shutil
-import tarfile
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +18,9 @@ from arl.data.format import DatasetError
 from arl.data.stats import dataset_stats
 from arl.data.synthetic import episode, make_dataset
 from arl.data.values import label_problem, read_meta, value_problem, value_problems
-from arl.data.writer import sha256_of, write_shard
+from arl.data.writer import write_shard
+
+from shard_helpers import with_meta
 
 KEY = "e000001_f000003"
 
@@ -34,22 +33,7 @@ def clean(tmp_path_factory) -> Path:
 
 
 def _damaged(clean: Path, tmp_path: Path, text) -> tuple[Path, Path]:
-    """A copy whose sample KEY has meta.json ``text(meta)`` (raw text, so NaN can be
-    written), its sha256 in the manifest updated so that only the value is wrong."""
-    data = Path(shutil.copytree(clean, tmp_path / "data"))
-    shard = data / "shard-000000.tar"
-    with tarfile.open(shard) as tar:
-        members = [(m, tar.extractfile(m).read()) for m in tar.getmembers()]
-    with tarfile.open(shard, "w", format=tarfile.USTAR_FORMAT) as tar:
-        for m, payload in members:
-            if m.name == f"{KEY}.meta.json":
-                payload = text(json.loads(payload)).encode()
-                m.size = len(payload)
-            tar.addfile(m, io.BytesIO(payload))
-    manifest = json.loads((data / "manifest.json").read_text())
-    manifest["shards"][0]["sha256"] = sha256_of(shard)
-    (data / "manifest.json").write_text(json.dumps(manifest))
-    return data, shard
+    return with_meta(clean, tmp_path / "data", "shard-000000.tar", KEY, text)
 
 
 def _set(dotted: str, value):

@@ -1,10 +1,8 @@
 """Affordance learning: metrics against scikit-learn, probes with known answers, tables."""
 
-import io
 import json
 import math
 import shutil
-import tarfile
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +23,7 @@ from arl.report.table import Column, Row, marks, to_latex, to_markdown
 from arl.train.export import save_encoder
 
 from cli_helpers import run_cli
+from shard_helpers import with_meta
 from stage_helpers import stage_config
 
 FOUR = ["pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"]
@@ -354,19 +353,10 @@ def test_an_unusable_cache_is_a_miss_with_a_warning(frames_data, tmp_path, caplo
 
 def _with_meta(src, tmp_path, change):
     """A copy of ``src`` whose sample e000001_f000003 has ``change`` applied to its meta.json."""
-    data = Path(shutil.copytree(src, tmp_path / "bad"))
-    shard = data / "shard-000001.tar"
-    with tarfile.open(shard) as tar:
-        members = [(m, tar.extractfile(m).read()) for m in tar.getmembers()]
-    with tarfile.open(shard, "w", format=tarfile.USTAR_FORMAT) as tar:
-        for m, payload in members:
-            if m.name == "e000001_f000003.meta.json":
-                meta = json.loads(payload)
-                change(meta)
-                payload = json.dumps(meta).encode()
-                m.size = len(payload)
-            tar.addfile(m, io.BytesIO(payload))
-    return data, shard
+    def text(meta):
+        change(meta)
+        return json.dumps(meta)
+    return with_meta(src, tmp_path / "bad", "shard-000001.tar", "e000001_f000003", text)
 
 
 @pytest.mark.parametrize("mode", ["linear", "finetune"])
