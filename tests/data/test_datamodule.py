@@ -267,3 +267,16 @@ def test_unwritable_folder_leaves_no_partial_shard(tmp_path):
     with pytest.raises(DatasetError, match="not_a_folder/s.tar: cannot write shard"):
         write_shard(blocker / "s.tar", [episode(0, 3, np.random.default_rng(0))])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["not_a_folder"]
+
+
+def test_rounds_of_open_shards_still_read_each_sample_once(three_camera_data, monkeypatch):
+    """A worker with more shards than it holds open reads them a round at a time."""
+    import arl.data.pipeline as pipeline
+
+    monkeypatch.setattr(pipeline, "OPEN_SHARDS", 1)
+    urls, shards = shard_urls(three_camera_data, read_manifest(three_camera_data))
+    for pairs in (False, True):
+        st = ShardStream(urls, shards, StreamSpec(pairs=pairs), batch_size=4)
+        items = list(st.worker_items(0, np.random.default_rng(0)))
+        keys = [(v[0]["key"], v[1]["key"]) if pairs else v["key"] for v in items]
+        assert len(keys) == len(set(keys)) == st.loads[0] == (75 if pairs else 90)
