@@ -8,18 +8,26 @@ shuffle buffer, pairs at offset 5) and one or two workers.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from arl.bench.loader import episodes_per_batch
 from arl.data.datamodule import ShardDataModule
-from arl.data.synthetic import make_dataset
+from arl.data.synthetic import episode
+from arl.data.writer import encode_jpeg, write_manifest, write_shard
 
 
 @pytest.fixture(scope="module")
 def sixty(tmp_path_factory):
-    """60 episodes of 20 frames, two a shard as arl-collect writes them, three cameras."""
+    """60 episodes of 20 frames, two a shard as arl-collect writes them, three cameras
+    (one image for all: what is measured is where the frames come from)."""
     out = tmp_path_factory.mktemp("sixty")
-    make_dataset(out, episodes=60, frames_per_episode=20, episodes_per_shard=2, cameras=("central", "left", "right"))
+    jpeg, cameras = encode_jpeg(np.zeros((88, 200, 3), np.uint8)), ["central", "left", "right"]
+    eps = [episode(e, 20, np.random.default_rng(e), cameras=()) for e in range(60)]
+    for fr in (fr for ep in eps for fr in ep):
+        fr["jpegs"] = dict.fromkeys(cameras, jpeg)
+    shards = [write_shard(out / f"shard-{s:06d}.tar", eps[2 * s:2 * s + 2]) for s in range(30)]
+    write_manifest(out, shards, fps=20.0, sensors=cameras, config={}, episodes=60)
     return out
 
 

@@ -21,7 +21,7 @@ from arl.data.merge import merge_datasets
 from arl.data.stats import dataset_stats, table
 from arl.data.subset import choose, make_subset, windows_of
 from arl.data.synthetic import episode, make_dataset
-from arl.data.writer import sha256_of, write_manifest, write_shard
+from arl.data.writer import encode_jpeg, sha256_of, write_manifest, write_shard
 
 
 def _cli(*args: str) -> int:
@@ -446,10 +446,11 @@ def hazards(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("hazards")
     spans = {"pedestrian_hazard": (range(0, 10), range(17, 37)), "vehicle_hazard": (range(20, 26), range(5, 20)),
              "red_light": (range(40, 60), range(25, 55))}
-    eps = []
+    eps, jpeg = [], encode_jpeg(np.zeros((88, 200, 3), np.uint8))  # one image for all: the labels matter here
     for e in range(100):
-        frames = episode(e, 60, np.random.default_rng(e))
+        frames = episode(e, 60, np.random.default_rng(e), cameras=())
         for f, fr in enumerate(frames):
+            fr["jpegs"] = {"central": jpeg}
             fr["meta"]["affordances"]["relative_angle"] += 0.2 * (e % 3 == 0)
             for k, (episodes, on) in spans.items():
                 fr["meta"]["affordances"][k] = int(e in episodes and f in on)

@@ -288,7 +288,7 @@ def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, 
     ckpt = _encoder_run(tmp_path, "none", frames_data)
     common = [f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", f"mode={mode}",
               "steps=3" if mode == "finetune" else "steps=20", "batch_size=16"]
-    for inputs in ("joint", "image"):
+    for inputs in ("joint", "image") if mode == "linear" else ("image",):  # joint fine-tuning: the CLI test
         out = tmp_path / inputs
         run(_probe_cfg(out, *common, f"inputs={inputs}", f"feature_cache={tmp_path / 'cache'}"), out)
         assert json.loads((out / "probe.json").read_text())["inputs"] == inputs
