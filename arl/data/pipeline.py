@@ -31,7 +31,7 @@ from .values import read_meta
 CAMERA_YAW_DEG = {"central": 0.0, "left": -30.0, "right": 30.0}
 _COMMAND_INDEX = {c: i for i, c in enumerate(COMMANDS)}
 # shards a loader worker holds open at once: memory-mapped, so they cost the index of
-# their samples (about 100 bytes a frame) and address space, not their size in memory
+# their samples (a few hundred bytes a frame) and address space, not their size in memory
 OPEN_SHARDS = 64
 
 
@@ -137,8 +137,9 @@ class ShardStream(torch.utils.data.IterableDataset):
     epoch, each worker's batches counted as the DataLoader makes them
     (``arl.bench.loader.episodes_per_batch``; tests/data/test_mixing.py): a batch of 64
     from a 60-episode set (two episodes a shard, as arl-collect writes them) draws from
-    about 40 episodes with one or two workers, frames or pairs; reading whole shards one
-    after the other into the 1,000-view buffer, it drew from 4 to 9.
+    about 39 episodes with one or two workers, frames or pairs (a uniform draw of 64 from
+    60 gives 39.6); reading whole shards one after the other into the 1,000-view buffer,
+    it drew from about 6 (episodes of 250 frames, three cameras: the mini presets).
     """
 
     def __init__(self, urls: list[str], shards: list[dict], spec: StreamSpec, *, batch_size: int,
@@ -262,7 +263,7 @@ class ShardStream(torch.utils.data.IterableDataset):
         want = fr["frame"] + self.spec.offset
         for j in range(i + 1, stop):
             try:
-                meta = orjson.loads(index.sample(j)["meta.json"])
+                meta = orjson.loads(index.meta(j))
                 if meta["episode"] != fr["episode"] or meta["frame"] > want:
                     return []
             except (KeyError, TypeError, tar.TarFormatError, orjson.JSONDecodeError):

@@ -54,19 +54,19 @@ def _size(header: bytes) -> int:
         return _octal(header[124:136])
 
 
-def _headers(data, verify: bool, base: int = 0) -> Iterator[tuple[bytes, int, str, int, int]]:
+def _headers(data, verify: bool, begin: int = 0, end: int | None = None) -> Iterator[tuple[bytes, int, str, int, int]]:
     """(header, its position, member name, payload start, size) of every regular file
-    member, in file order; ``verify``: check each header's checksum first. ``data`` is
-    the file from byte ``base`` on (for the positions in messages)."""
-    pos, end = 0, len(data)
-    if not end:
+    member from byte ``begin`` to ``end`` (the file's), in file order; ``verify``: check
+    each header's checksum first."""
+    pos, end = begin, len(data) if end is None else end
+    if not len(data):
         raise TarFormatError("the file is empty")
     while pos + BLOCK <= end:
         header = data[pos:pos + BLOCK]
         if not header[0] and header.count(0) == BLOCK:
             return  # end-of-archive blocks
         if verify and not _checksum_ok(header):
-            raise TarFormatError(f"bad header checksum at byte {base + pos}")
+            raise TarFormatError(f"bad header checksum at byte {pos}")
         try:
             name = header[:100].rstrip(b"\0").decode()
             if header[345] and header[257:262] == b"ustar":
@@ -74,8 +74,8 @@ def _headers(data, verify: bool, base: int = 0) -> Iterator[tuple[bytes, int, st
                 name = f"{prefix}/{name}"
             size = _size(header)
         except (UnicodeDecodeError, ValueError):
-            raise TarFormatError(f"unreadable header at byte {base + pos}" if _checksum_ok(header)
-                                 else f"bad header checksum at byte {base + pos}") from None
+            raise TarFormatError(f"unreadable header at byte {pos}" if _checksum_ok(header)
+                                 else f"bad header checksum at byte {pos}") from None
         start = pos + BLOCK
         if start + size > end:
             raise TarFormatError(f"member '{name}' is truncated ({end - start} of {size} bytes)")
@@ -92,10 +92,11 @@ def _sample_key(name: str) -> tuple[str, str] | None:
     return (key, ext) if dot else None
 
 
-def members(data, base: int = 0) -> Iterator[tuple[str, memoryview]]:
-    """(name, payload) of each regular file member, in file order, checksums verified."""
+def members(data, begin: int = 0, end: int | None = None) -> Iterator[tuple[str, memoryview]]:
+    """(name, payload) of each regular file member (from ``begin`` to ``end``), in file
+    order, checksums verified."""
     view = memoryview(data)
-    for _, _, name, start, size in _headers(data, verify=True, base=base):
+    for _, _, name, start, size in _headers(data, verify=True, begin=begin, end=end):
         yield name, view[start:start + size]
 
 
@@ -166,6 +167,18 @@ class Index:
         if type(sample) is dict:
             return sample
         key, first, end = sample
-        for found in _grouped(members(self.data[first:end], base=first), self.url):
+        for found in _grouped(members(self.data, first, end), self.url):
             return found
         raise TarFormatError(f"sample '{key}' at byte {first} has no members")
+
+    def meta(self, i: int) -> memoryview | None:
+        """The meta.json payload of sample ``i``, found without reading the sample (its
+        headers are verified when it is read)."""
+        sample = self.samples[i]
+        if type(sample) is dict:
+            return sample.get("meta.json")
+        _, first, end = sample
+        for _, _, name, start, size in _headers(self.data, verify=False, begin=first, end=end):
+            if name.endswith(".meta.json"):
+                return memoryview(self.data)[start:start + size]
+        return None
