@@ -4,11 +4,12 @@ A slot is one loader worker of one rank. A batch is made by one slot, so it can 
 the episodes that slot reads; given whole shards, two workers of a 60-episode set would
 each hold 30 episodes, and a batch of 64 could draw from no more. A shard is therefore
 cut into parts that go to different slots, as many as it takes for every slot to hold
-``SLOT_EPISODES`` episodes (or every episode, when the data has fewer): in frame mode
-part j of G holds the frames numbered j, j+G, j+2G, ... of the shard (file order); in
-pair mode it holds whole chains, a chain being the frames whose number has one residue
-modulo the pair offset k, so that (t, t+k) are neighbours in a chain and every frame is
-still decoded once. Each slot steps over the shard's other samples, which costs a small
+``SLOT_EPISODES`` episodes (or every episode, when the data has fewer; ``MAX_PARTS``
+at most, for the many workers of a GPU on a small set): in frame mode part j of G holds
+the frames numbered j, j+G, j+2G, ... of the shard (file order); in pair mode it holds
+whole chains, a chain being the frames whose number has one residue modulo the pair
+offset k, so that (t, t+k) are neighbours in a chain and every frame is still decoded
+once. Each slot steps over the shard's other samples, which costs a small
 fraction of reading them; one slot per shard (G = 1) is the plan when nothing is
 shuffled, and it reads the shard in file order.
 
@@ -24,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 SLOT_EPISODES = 64  # episodes each slot should draw its batches from, when the data has them
+MAX_PARTS = 8  # parts of one shard at most: each slot steps over the others' samples
 
 
 @dataclass(frozen=True)
@@ -45,10 +47,11 @@ class Part:
 
 def parts_per_shard(episodes: int, slots: int, pairs: bool, offset: int, shuffle: bool) -> int:
     """G: the fewest parts a shard is cut into for each slot to hold SLOT_EPISODES
-    episodes, at most one per slot (and per chain, for pairs); 1 without shuffling."""
+    episodes, at most one per slot (and per chain, for pairs) and MAX_PARTS; 1 without
+    shuffling."""
     if not shuffle or slots == 1:
         return 1
-    g = min(slots, math.ceil(SLOT_EPISODES * slots / max(1, episodes)))
+    g = min(slots, MAX_PARTS, math.ceil(SLOT_EPISODES * slots / max(1, episodes)))
     return max(1, min(g, offset) if pairs else g)
 
 

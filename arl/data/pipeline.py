@@ -23,7 +23,7 @@ import simplejpeg
 import torch
 import webdataset as wds
 
-from . import tar
+from . import jpeg, tar
 from .format import COMMANDS, IMAGE_SIZE, DatasetError, shard_error
 from .parts import Part, plan
 from .values import read_meta
@@ -50,6 +50,7 @@ class StreamSpec:
     cameras: tuple[str, ...] = ("central",)
     shuffle_buffer: int = 1000
     on_error: str = "raise"  # or "skip": bad samples are counted and left out
+    decode: str = "workers"  # or "device": images stay JPEG bytes (arl.data.jpeg)
 
 
 class ErrorCounter:
@@ -66,9 +67,10 @@ class ErrorCounter:
         warnings.warn(f"skipped: {message}", stacklevel=2)
 
 
-def decode_frame(raw: dict, cameras: tuple[str, ...], errors) -> dict | None:
-    """A decoded frame: uint8 CHW images per camera plus the meta fields training needs;
-    None (and a call of ``errors``) for a sample that breaks the contract's keys or values."""
+def decode_frame(raw: dict, cameras: tuple[str, ...], errors, keep_jpeg: bool = False) -> dict | None:
+    """A decoded frame: uint8 HWC images per camera (with ``keep_jpeg``, their checked
+    JPEG bytes) plus the meta fields training needs; None (and a call of ``errors``) for a
+    sample that breaks the contract's keys or values."""
     where = f"{raw.get('__url__', '?')}: sample '{raw.get('__key__', '?')}'"
     if "meta.json" not in raw:
         errors(f"{where} has no 'meta.json'")
@@ -85,12 +87,16 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors) -> dict | None:
             errors(f"{where} has no '{member}' (data.cameras asks for it)")
             return None
         try:
-            img = simplejpeg.decode_jpeg(raw[member])
+            if keep_jpeg:
+                img, shape = bytes(raw[member]), jpeg.header_shape(raw[member])
+            else:
+                img = simplejpeg.decode_jpeg(raw[member])
+                shape = img.shape
         except ValueError as exc:
             errors(f"{where}: '{member}' is not a readable JPEG ({exc})")
             return None
-        if img.shape != (*IMAGE_SIZE, 3):
-            errors(f"{where}: '{member}' is {img.shape[:2]} pixels, not {IMAGE_SIZE}")
+        if shape != (*IMAGE_SIZE, 3):
+            errors(f"{where}: '{member}' is {shape[:2]} pixels, not {IMAGE_SIZE}")
             return None
         images[cam] = img
     a = meta["action"]
@@ -235,7 +241,7 @@ class ShardStream(torch.utils.data.IterableDataset):
         except tar.TarFormatError as exc:
             errors(str(shard_error(index.url, exc)))
             return None
-        return decode_frame(raw, self.spec.cameras, errors)
+        return decode_frame(raw, self.spec.cameras, errors, self.spec.decode == "device")
 
     def _frame_steps(self, index: tar.Index, frames: list[int]) -> Iterator[list]:
         for i in frames:
@@ -283,9 +289,13 @@ def _ignore(message: str) -> None:
 
 
 def collate_views(views: list[dict]) -> dict[str, torch.Tensor]:
-    """Images stay uint8; HWC stacked and viewed as NCHW is already channels-last."""
-    images = torch.from_numpy(np.stack([v["image"] for v in views])).permute(0, 3, 1, 2)
-    return {"image": images, "key": [v["key"] for v in views], "meta": [v["meta"] for v in views],
+    """Images stay uint8; HWC stacked and viewed as NCHW is already channels-last.
+    JPEG bytes (``decode=device``) are packed for arl.data.jpeg.decode_batch."""
+    if isinstance(views[0]["image"], bytes):
+        pixels = jpeg.pack([v["image"] for v in views])
+    else:
+        pixels = {"image": torch.from_numpy(np.stack([v["image"] for v in views])).permute(0, 3, 1, 2)}
+    return {**pixels, "key": [v["key"] for v in views], "meta": [v["meta"] for v in views],
             "url": [v["url"] for v in views],
             "speed": torch.tensor([v["speed"] for v in views], dtype=torch.float32),
             "command": torch.tensor([v["command"] for v in views], dtype=torch.long),

@@ -11,7 +11,6 @@ defaults:
 data:
   batch_size: 120
   cameras: [central, left, right]
-  num_workers: 8
 trainer:
   max_steps: 100000
 objective:
