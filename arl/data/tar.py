@@ -54,7 +54,8 @@ def _size(header: bytes) -> int:
         return _octal(header[124:136])
 
 
-def _headers(data, verify: bool, begin: int = 0, end: int | None = None) -> Iterator[tuple[bytes, int, str, int, int]]:
+def _headers(data, verify: bool, begin: int = 0,
+             end: int | None = None) -> Iterator[tuple[bytes, int, str, int, int]]:
     """(header, its position, member name, payload start, size) of every regular file
     member from byte ``begin`` to ``end`` (the file's), in file order; ``verify``: check
     each header's checksum first."""
