@@ -106,37 +106,39 @@ def probe_seeds(cfg) -> list[int]:
     return [int(x) for x in seeds]
 
 
-def probe_folder(cfg, row: str, encoder_seed: int) -> Path:
-    """probe/ROW/seedP with one pre-training seed; probe/ROW/encoder_seedE/seedP with several."""
-    folder = Path(cfg.out_dir) / "probe" / _folder_name(row)
+def probe_folder(cfg, name: str, encoder_seed: int) -> Path:
+    """probe/NAME/seedP with one pre-training seed; probe/NAME/encoder_seedE/seedP with several."""
+    folder = Path(cfg.out_dir) / "probe" / name
     return folder / f"encoder_seed{encoder_seed}" if len(pretrain_seeds(cfg)) > 1 else folder
 
 
 def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path,
           run: Runner) -> dict[str, Path]:
-    """Probe runs by row name (one row per encoder and labelled set), the encoders' seeds
-    and the probe seeds in subfolders; each input set the recipe asks for (``joint``, the
-    paper's, and the ``image``-only control) is a row of its own."""
+    """Probe runs by row name (one row per encoder, labelled set and probe input), the
+    encoders' seeds and the probe seeds in subfolders. ``probe.inputs`` (default joint,
+    the paper's) may add the image-only control, whose rows arl-report names
+    "... (image only)"."""
+    from arl.report.probes import INPUTS_SUFFIX
+
     s, p = cfg.scale, cfg.probe
-    inputs = list(p.get("inputs", ["joint"]))
+    inputs = p.get("inputs") or ["joint"]
     rows = {}
     for key, labels in labelled.items():
         for label, ckpts in encoders.items():
-            for kind in inputs:
-                row = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
-                row = row if kind == "joint" else f"{row} image only"
-                rows[row] = Path(cfg.out_dir) / "probe" / _folder_name(row)
+            for what in [inputs] if isinstance(inputs, str) else inputs:
+                base = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
+                row = base + INPUTS_SUFFIX.get(what, f" ({what})")
+                name = _folder_name(base) + ("" if what == "joint" else f"_{what}_only")
+                rows[row] = Path(cfg.out_dir) / "probe" / name
                 for encoder_seed, ckpt in ckpts.items():
-                    folder = probe_folder(cfg, row, encoder_seed)
+                    folder = probe_folder(cfg, name, encoder_seed)
                     seeds = [x for x in probe_seeds(cfg) if not (folder / f"seed{x}" / "metrics.json").exists()]
                     if not seeds:
                         continue
-                    name = row if len(ckpts) == 1 else f"{row} encoder seed {encoder_seed}"
-                    run(f"probe {name}", [
+                    run(f"probe {row}" + ("" if len(ckpts) == 1 else f" encoder seed {encoder_seed}"), [
                         "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}",
-                        f"mode={p.mode}", *([] if kind == "joint" else [f"inputs={kind}"]),
-                        f"data.train={labels}", f"data.test={test}",
-                        f"steps={s.probe_steps[p.mode]}", f"batch_size={s.probe_batch_size}", f"label={row}",
+                        f"mode={p.mode}", f"inputs={what}", f"data.train={labels}", f"data.test={test}",
+                        f"steps={s.probe_steps[p.mode]}", f"batch_size={s.probe_batch_size}", f"label={base}",
                         f"trainer={s.trainer}", f"data.num_workers={s.loader_workers}", f"out_dir={folder}",
                         "hydra.sweep.subdir=seed${seed}", "progress=false", *_launcher(cfg)])
     return rows
