@@ -9,12 +9,13 @@ defaults:
 
 stage: collect
 town: town01
-traffic: regular          # empty | regular | dense
+traffic: regular          # empty | regular | dense | a town plugin's own preset
 weather: train            # train | new | all | a weather name | a list of names
 policy: expert            # expert | random
 episodes: 8
 frames_per_episode: 400   # at 20 fps; an episode that ends earlier (goal, collision) is shorter
-cameras: [central, left, right]
+cameras: [central, left, right]   # arl.sensors plugins (central is required), e.g. [central, rear]
+sensor_params: null       # camera name -> its parameters, e.g. {central: {fov_deg: 90}} (docs/sensors.md)
 episodes_per_shard: 1
 route_min_m: 300.0        # start and goal at least this far apart along the route
 jaywalk_rate: 0.01        # per walker and second, crossings away from crosswalks (CARLA 0.9.7

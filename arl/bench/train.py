@@ -15,14 +15,16 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import open_dict
 
 from arl.config import build_plugin, conf_dir
-from arl.data.format import IMAGE_SIZE
+from arl.sim.sensor import CENTRAL, sensor_spec
 
 
 def _batches(n: int, batch_size: int, device: str) -> list[dict]:
     g = torch.Generator().manual_seed(0)
+    height, width, channels = sensor_spec(CENTRAL).shape
     out = []
     for _ in range(n):
-        out.append({"image": torch.randint(0, 255, (batch_size, 3, *IMAGE_SIZE), dtype=torch.uint8, generator=g).to(device),
+        out.append({"image": torch.randint(0, 255, (batch_size, channels, height, width), dtype=torch.uint8,
+                                           generator=g).to(device),
                     "speed": torch.rand(batch_size, generator=g).to(device) * 8,
                     "command": torch.randint(0, 4, (batch_size,), generator=g).to(device),
                     "action": torch.rand(batch_size, 3, generator=g).to(device),

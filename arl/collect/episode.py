@@ -35,12 +35,14 @@ class Worker:
         self._env_key = None
 
     def env(self, spec: CollectSpec):
-        key = (spec.town, spec.traffic, spec.cameras, spec.route_min_m, spec.jaywalk_rate, spec.lookahead_m)
+        key = (spec.town, spec.traffic, spec.cameras, repr(spec.sensor_params), spec.route_min_m, spec.jaywalk_rate,
+               spec.lookahead_m)
         if self._env is None or self._env_key != key:
             from arl.sim.envs import TownEnv
 
             self._env = TownEnv(town=spec.town, traffic=spec.traffic, sensors=list(spec.cameras),
-                                weather=list(spec.weathers), route_min_m=spec.route_min_m,
+                                sensor_params=spec.sensor_params, weather=list(spec.weathers),
+                                route_min_m=spec.route_min_m,
                                 jaywalk_rate=spec.jaywalk_rate, lookahead_m=spec.lookahead_m)
             self._env_key = key
         return self._env

@@ -65,7 +65,8 @@ def run(cfg: DictConfig, out: Path) -> dict:
     elapsed = time.perf_counter() - t0
     entries = [shard_entry(out / shard_name(s)) for s in spec.shards()]
     manifest = write_manifest(out, entries, fps=1.0 / 0.05, sensors=list(spec.cameras),
-                              config={**cfg_all, "spec": asdict(spec)}, episodes=sum(e["episodes"] for e in entries))
+                              sensor_specs=spec.sensor_specs(), config={**cfg_all, "spec": asdict(spec)},
+                              episodes=sum(e["episodes"] for e in entries))
     log.info("%s: %d frames (%.2f h) in %d shards; collected %d frames in %.1f s (%.0f frames/s)",
              out, manifest["frames"], manifest["hours"], len(entries), frames, elapsed, frames / max(elapsed, 1e-9))
     return {"frames": manifest["frames"], "collected": frames, "seconds": elapsed}

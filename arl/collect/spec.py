@@ -6,15 +6,16 @@ from dataclasses import dataclass, field
 
 from omegaconf import DictConfig
 
-from arl.config import ConfigError, check_keys
-from arl.data.format import CAMERAS
+from arl.config import ConfigError, check_keys, to_kwargs
+from arl.registry import registry
 from arl.sim.scene import TRAIN_WEATHERS, WEATHER_SETS, WEATHERS
-from arl.sim.world import check_lookahead
+from arl.sim.sensor import SensorSpec, require_central, sensor_spec
+from arl.sim.world import check_lookahead, resolve_town
 
 POLICIES = ("expert", "random")
 TOP_LEVEL = {"stage", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
              "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
-             "out_dir", "dataset", "progress", "jaywalk_rate", "lookahead_m"}
+             "out_dir", "dataset", "progress", "jaywalk_rate", "lookahead_m", "sensor_params"}
 # keys that do not change what is written: a resumed run may change them
 NOT_DATA = {"workers", "out_dir", "progress", "stage", "dataset"}
 
@@ -38,6 +39,7 @@ class CollectSpec:
     jaywalk_rate: float = 0.01
     lookahead_m: float = 5.0
     jpeg_quality: int = 90
+    sensor_params: dict = field(default_factory=dict)  # camera name -> the parameters it is built with
     extra: dict = field(default_factory=dict)
 
     def shards(self) -> list[int]:
@@ -52,6 +54,10 @@ class CollectSpec:
     def weather_of(self, episode: int) -> str:
         return self.weathers[episode % len(self.weathers)]  # balanced over the set
 
+    def sensor_specs(self) -> dict[str, SensorSpec]:
+        """What each camera is collected as (the manifest's ``sensor_specs``)."""
+        return {cam: sensor_spec(cam, self.sensor_params.get(cam)) for cam in self.cameras}
+
 
 def spec_from_config(cfg: DictConfig) -> CollectSpec:
     check_keys(cfg, TOP_LEVEL, "")
@@ -64,13 +70,26 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
         if w not in WEATHERS:
             raise ConfigError(f"weather: unknown weather '{w}'; weathers: {', '.join(WEATHERS)} "
                               f"(or {', '.join(WEATHER_SETS)})")
+    presets = resolve_town(str(cfg.town)).presets()
+    if cfg.traffic not in presets:
+        raise ConfigError(f"traffic: town {cfg.town} has no traffic '{cfg.traffic}'; its presets: {', '.join(presets)}")
     if cfg.policy not in POLICIES:
         raise ConfigError(f"policy: '{cfg.policy}' is not one of {', '.join(POLICIES)}")
-    for cam in cfg.cameras:
-        if cam not in CAMERAS:
-            raise ConfigError(f"cameras: unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
-    if "central" not in cfg.cameras:
-        raise ConfigError("cameras: the central camera is required (every later stage reads it)")
+    cameras = [str(c) for c in cfg.cameras]
+    sensors = registry("sensors")
+    for cam in cameras:
+        if cam not in sensors:
+            raise ConfigError(f"cameras: unknown sensor '{cam}'; sensors: {', '.join(sensors.names())}")
+    require_central(cameras, "cameras")
+    sensor_params = to_kwargs(cfg.sensor_params or {})
+    for name in sensor_params:
+        if name not in cameras:
+            raise ConfigError(f"sensor_params.{name}: '{name}' is not collected; cameras: {', '.join(cameras)}")
+    for cam in cameras:
+        spec = sensor_spec(cam, sensor_params.get(cam))
+        if not spec.collectable:
+            raise ConfigError(f"cameras: {sensors.origin(cam)} renders {spec.dtype} images of shape {spec.shape}; "
+                              f"arl-collect stores uint8 RGB images (JPEG) only")
     for key in ("episodes", "frames_per_episode", "episodes_per_shard", "parts"):
         if int(cfg[key]) < 1:
             raise ConfigError(f"{key}: must be at least 1, not {cfg[key]}")
@@ -81,4 +100,5 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
                        cameras=tuple(cfg.cameras), episodes_per_shard=int(cfg.episodes_per_shard),
                        seed=int(cfg.seed), part=int(cfg.part), parts=int(cfg.parts),
                        route_min_m=float(cfg.route_min_m), jaywalk_rate=float(cfg.jaywalk_rate),
-                       lookahead_m=check_lookahead(cfg.lookahead_m), jpeg_quality=int(cfg.jpeg_quality))
+                       lookahead_m=check_lookahead(cfg.lookahead_m), jpeg_quality=int(cfg.jpeg_quality),
+                       sensor_params=sensor_params)

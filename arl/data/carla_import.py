@@ -19,7 +19,9 @@ from typing import Iterator
 import numpy as np
 from PIL import Image
 
-from .format import CAMERAS, IMAGE_SIZE, DatasetError
+from arl.sim.sensor import SensorSpec
+
+from .format import DatasetError
 from .pipeline import ErrorCounter
 from .scan import new_output_folder
 from .writer import write_manifest, write_shard
@@ -29,6 +31,9 @@ MEASUREMENT_KEYS = ("steer", "throttle", "brake", "directions", "forward_speed",
                     "is_pedestrian_hazard", "is_vehicle_hazard", "is_red_tl_hazard")
 CARLA_SIZE = (800, 600)  # width, height of the original camera
 CROP_ROWS = (65, 460)
+IMAGE_SIZE = (88, 200)  # rows, columns of the dataset's images after crop and resize
+#: the recording's cameras and their yaws (deg, > 0 right), as the paper's data has them
+CARLA_CAMERAS = {"central": 0.0, "left": -30.0, "right": 30.0}
 _EPISODE = re.compile(r"episode_(\d+)$")
 _FRAME_FILE = re.compile(r"(?:measurements_|rgb_central)(\d+)\.(?:json|png)$")
 
@@ -101,7 +106,7 @@ def cameras_of(src_episodes: list[tuple[int, Path]]) -> list[str]:
         frames = frame_numbers(folder)
         if frames:
             frame = frames[0]
-            return [c for c in CAMERAS if (folder / f"rgb_{c}{frame:06d}.png").exists()] or ["central"]
+            return [c for c in CARLA_CAMERAS if (folder / f"rgb_{c}{frame:06d}.png").exists()] or ["central"]
     raise DatasetError(f"{src_episodes[0][1].parent}: no measurements_NNNNNN.json in any episode folder")
 
 
@@ -143,10 +148,13 @@ def import_carla(src: str | Path, out: str | Path, *, town: str = "unknown", wea
             if eps:
                 yield eps
 
-    shards = [write_shard(out / f"shard-{s:06d}.tar", eps) for s, eps in enumerate(groups())]
+    specs = {c: SensorSpec(c, (*IMAGE_SIZE, 3), "uint8", CARLA_CAMERAS[c]) for c in cameras}
+    shapes = {c: spec.shape for c, spec in specs.items()}
+    shards = [write_shard(out / f"shard-{s:06d}.tar", eps, shapes=shapes) for s, eps in enumerate(groups())]
     if not shards:
         raise DatasetError(f"{src}: no usable frames")
     config = {"source": "carla-import", "src": str(src.resolve()), **scene, "fps": fps,
               "episodes_per_shard": episodes_per_shard, "skipped_frames": errors.skipped}
     episodes = sum(s["episodes"] for s in shards)
-    return write_manifest(out, shards, fps=fps, sensors=cameras, config=config, episodes=episodes), errors.skipped
+    return (write_manifest(out, shards, fps=fps, sensors=cameras, sensor_specs=specs, config=config,
+                           episodes=episodes), errors.skipped)

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import simplejpeg
 
-from .format import (BINARY_AFFORDANCES, CAMERAS, COMMANDS, IMAGE_SIZE,
-                     DatasetError, read_manifest)
+from .format import BINARY_AFFORDANCES, COMMANDS, DatasetError, read_manifest
 from .scan import sample_meta, shard_samples
+from .sensors import dataset_sensors
 from .writer import sha256_of
 
 _RANGES = {"action.steer": (-1.0, 1.0), "action.throttle": (0.0, 1.0), "action.brake": (0.0, 1.0),
@@ -73,11 +73,12 @@ def value_problems(meta: dict) -> list[str]:
     return out
 
 
-def sensor_problems(raw: dict, sensors: list[str]) -> list[str]:
-    """Members the manifest's sensors promise, and camera images of the contract's size."""
+def sensor_problems(raw: dict, sensors: dict) -> list[str]:
+    """Members the manifest's sensors promise, of the shape each was collected with
+    (``sensors``: name -> SensorSpec, or None for one that nothing describes)."""
     out = []
-    for sensor in sensors:
-        if sensor not in CAMERAS:
+    for sensor, spec in sensors.items():
+        if spec is None:
             if not any(ext.split(".")[0] == sensor for ext in raw if not ext.startswith("__")):
                 out.append(f"no member for sensor '{sensor}'")
             continue
@@ -90,8 +91,8 @@ def sensor_problems(raw: dict, sensors: list[str]) -> list[str]:
         except ValueError as exc:
             out.append(f"{member} is not a readable JPEG ({exc})")
             continue
-        if shape[:2] != IMAGE_SIZE:
-            out.append(f"{member} is {shape[1]}x{shape[0]} pixels, not {IMAGE_SIZE[1]}x{IMAGE_SIZE[0]}")
+        if shape != spec.shape:
+            out.append(f"{member} has shape {shape}, not the {spec.shape} of sensor '{sensor}'")
     return out
 
 
@@ -126,7 +127,7 @@ class _Episodes:
         return problem
 
 
-def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episodes: _Episodes,
+def _check_shard(path: Path, entry: dict, sensors: dict, keys: dict, episodes: _Episodes,
                  problems: list[Problem]) -> tuple[int, set] | None:
     """Problems of one shard; its frame count and episode numbers, None if unreadable."""
     name = str(path)
@@ -176,8 +177,9 @@ def check_dataset(folder: str | Path) -> list[Problem]:
                  for p in sorted(folder.glob("*.tar")) if p.name not in listed]
     keys: dict[str, str] = {}
     episodes = _Episodes()
-    read = [_check_shard(folder / entry["name"], entry, manifest.get("sensors", ["central"]),
-                         keys, episodes, problems) for entry in manifest["shards"]]
+    sensors = dataset_sensors(manifest)
+    read = [_check_shard(folder / entry["name"], entry, sensors, keys, episodes, problems)
+            for entry in manifest["shards"]]
     if None in read:
         return problems
     frames = sum(n for n, _ in read)

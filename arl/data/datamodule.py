@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import lightning as L
 import torch
 
-from .format import CAMERAS, DatasetError, read_manifest
+from arl.sim.sensor import CENTRAL
+
+from .format import DatasetError, read_manifest
 from .pipeline import ShardStream, StreamSpec, shard_urls
+from .sensors import stream_sensors
 
 
 class EpochLoader:
@@ -52,18 +56,20 @@ class EpochLoader:
 
 
 class ShardDataModule(L.LightningDataModule):
-    """Frames (``pairs=False``) or within-episode (t, t+k) pairs from a dataset folder."""
+    """Frames (``pairs=False``) or within-episode (t, t+k) pairs from a dataset folder.
+
+    ``cameras``: any sensors the dataset holds, of one image shape; each view takes its
+    sensor's yaw from what the dataset was collected with (arl.data.sensors)."""
 
     def __init__(self, train: str, batch_size: int = 120,
                  num_workers: int = 0, pairs: bool = False, offset: int = 5,
-                 cameras: tuple[str, ...] | list[str] = ("central",), shuffle_buffer: int = 1000,
+                 cameras: tuple[str, ...] | list[str] = (CENTRAL,), shuffle_buffer: int = 1000,
                  on_error: str = "raise", seed: int = 0, pin_memory: bool = False):
         super().__init__()
         if not train:
             raise DatasetError("data.train is not set: give the dataset folder, e.g. data.train=DATA")
-        for cam in cameras:
-            if cam not in CAMERAS:
-                raise DatasetError(f"data.cameras: unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
+        if not cameras:
+            raise DatasetError("data.cameras is empty: name the sensors to train on, e.g. [central]")
         if offset < 1:
             raise DatasetError(f"data.offset must be >= 1, not {offset}")
         self.train_dir = train
@@ -83,10 +89,11 @@ class ShardDataModule(L.LightningDataModule):
     def stream(self, folder: str, shuffle: bool, drop_last: bool = True) -> ShardStream:
         manifest = read_manifest(folder)
         urls, shards = shard_urls(Path(folder), manifest)
-        counts = [self.spec.samples_in(s) for s in shards]
+        spec = replace(self.spec, sensors=stream_sensors(folder, manifest, self.spec.cameras))
+        counts = [spec.samples_in(s) for s in shards]
         rank, world = self._rank()
         slots = world * max(1, self.num_workers)
-        stream = ShardStream(urls, counts, self.spec, batch_size=self.batch_size, rank=rank,
+        stream = ShardStream(urls, counts, spec, batch_size=self.batch_size, rank=rank,
                              world_size=world, num_workers=self.num_workers, seed=self.seed,
                              shuffle=shuffle, drop_last=drop_last)
         if stream.epoch_batches() == 0:

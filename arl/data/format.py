@@ -11,8 +11,6 @@ from pathlib import Path
 
 FORMAT_NAME = "arl-shards"
 FORMAT_VERSION = 2  # 2: psi is the angle to the route point ahead; meta.json has ``labels``
-IMAGE_SIZE = (88, 200)  # rows, columns of every camera image
-CAMERAS = ("central", "left", "right")
 META_KEYS = ("episode", "frame", "time_s", "town", "weather", "traffic", "policy", "speed",
              "command", "action", "affordances", "collision", "labels")
 ACTION_KEYS = ("steer", "throttle", "brake")

@@ -20,7 +20,7 @@ from .format import DatasetError, read_manifest
 from .scan import dataset_samples, new_output_folder
 from .writer import LabelStats, sha256_of, write_manifest
 
-_MUST_AGREE = ("version", "fps", "sensors")
+_MUST_AGREE = ("version", "fps", "sensors", "sensor_specs")
 
 
 def find_parts(paths: list[str | Path]) -> list[Path]:
@@ -87,4 +87,4 @@ def merge_datasets(parts: list[str | Path], out: str | Path, copy: bool = False)
     config = {"merged_from": [{"path": str(p.resolve()), "config": m.get("config", {})}
                               for p, m in zip(parts, manifests)]}
     return write_manifest(out, shards, fps=first.get("fps", 20.0), sensors=first.get("sensors", ["central"]),
-                          config=config, episodes=len(episode_part))
+                          sensor_specs=first.get("sensor_specs"), config=config, episodes=len(episode_part))

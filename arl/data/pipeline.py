@@ -11,7 +11,7 @@ import math
 import random
 import warnings
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
@@ -22,9 +22,8 @@ import torch
 import webdataset as wds
 
 from . import tar
-from .format import COMMANDS, IMAGE_SIZE, DatasetError, missing_meta_keys
+from .format import COMMANDS, DatasetError, missing_meta_keys
 
-CAMERA_YAW_DEG = {"central": 0.0, "left": -30.0, "right": 30.0}
 _COMMAND_INDEX = {c: i for i, c in enumerate(COMMANDS)}
 
 
@@ -47,13 +46,23 @@ def assign_shards(counts: list[int], slots: int) -> list[list[int]]:
 
 @dataclass
 class StreamSpec:
-    """What one training stream yields: frames or (t, t+k) pairs, from which cameras."""
+    """What one training stream yields: frames or (t, t+k) pairs, from which cameras.
+
+    ``sensors``: their specs as the dataset was collected (arl.data.sensors.stream_sensors);
+    left empty, the installed plugins' at their default parameters."""
 
     pairs: bool = False
     offset: int = 5
     cameras: tuple[str, ...] = ("central",)
     shuffle_buffer: int = 1000
     on_error: str = "raise"  # or "skip": bad samples are counted and left out
+    sensors: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not self.sensors:
+            from arl.sim.sensor import sensor_spec
+
+            self.sensors = {cam: sensor_spec(cam) for cam in self.cameras}
 
     def samples_in(self, shard: dict) -> int:
         frames = shard["frames"]
@@ -88,8 +97,9 @@ def read_samples(url: str, errors: ErrorCounter) -> Iterator[dict]:
         errors(f"{url}: corrupt or truncated tar ({exc})")
 
 
-def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> dict | None:
-    """A decoded frame: uint8 CHW images per camera plus the meta fields training needs."""
+def decode_frame(raw: dict, sensors: dict, errors: ErrorCounter) -> dict | None:
+    """A decoded frame: uint8 HWC images per camera (``sensors``: name -> its
+    SensorSpec, whose shape each image must have) plus the meta fields training needs."""
     where = f"{raw.get('__url__', '?')}: sample '{raw.get('__key__', '?')}'"
     if "meta.json" not in raw:
         errors(f"{where} has no 'meta.json'")
@@ -104,7 +114,7 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> d
         errors(f"{where}: 'meta.json' lacks key '{missing[0]}'")
         return None
     images = {}
-    for cam in cameras:
+    for cam, spec in sensors.items():
         member = f"{cam}.jpg"
         if member not in raw:
             errors(f"{where} has no '{member}' (data.cameras asks for it)")
@@ -114,8 +124,8 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors: ErrorCounter) -> d
         except ValueError as exc:
             errors(f"{where}: '{member}' is not a readable JPEG ({exc})")
             return None
-        if img.shape != (*IMAGE_SIZE, 3):
-            errors(f"{where}: '{member}' is {img.shape[:2]} pixels, not {IMAGE_SIZE}")
+        if img.shape != spec.shape:
+            errors(f"{where}: '{member}' has shape {img.shape}, not the {spec.shape} of sensor '{cam}'")
             return None
         images[cam] = img
     if meta["command"] not in _COMMAND_INDEX:
@@ -145,13 +155,14 @@ def pair_frames(frames: Iterator[dict], offset: int) -> Iterator[tuple[dict, dic
             yield window[0], fr
 
 
-def view(fr: dict, cam: str) -> dict:
-    """The frame as seen from ``cam``. A camera yawed right (yaw > 0) sees the route point
-    ahead, and the lane direction, further left: the angles the car sees (> 0 to the
-    right, arl.sim.scene) drop by its yaw, and the steering gets the original's
-    correction back towards the route, with the same sign."""
+def view(fr: dict, cam: str, yaw: float | None) -> dict:
+    """The frame as seen from ``cam``, turned ``yaw`` degrees from the heading (its
+    sensor's ``yaw_deg``; None for a sensor that keeps the car's action and angles). A
+    camera yawed right (yaw > 0) sees the route point ahead, and the lane direction,
+    further left: the angles the car sees (> 0 to the right, arl.sim.scene) drop by its
+    yaw, and the steering gets the original's correction back towards the route, with
+    the same sign."""
     steer, throttle, brake = fr["action"]
-    yaw = CAMERA_YAW_DEG[cam]
     psi = float(fr["affordances"]["relative_angle"])
     meta = fr["meta"]
     if yaw:
@@ -162,7 +173,7 @@ def view(fr: dict, cam: str) -> dict:
         lane_angle = meta["labels"].get("lane_angle")
         if lane_angle is not None:
             meta["labels"] = {**meta["labels"], "lane_angle": lane_angle - shift}
-    return {"key": fr["key"], "url": fr["url"], "image": fr["images"][cam], "speed": fr["speed"],
+    return {"key": fr["key"], "url": fr["url"], "camera": cam, "image": fr["images"][cam], "speed": fr["speed"],
             "command": fr["command"], "action": (steer, throttle, brake), "relative_angle": psi, "meta": meta}
 
 
@@ -210,25 +221,26 @@ class ShardStream(torch.utils.data.IterableDataset):
         return iter(wds.DataPipeline(*stages))
 
     def _items(self, shards: list[int]):
-        cams = self.spec.cameras
+        sensors = self.spec.sensors
+        yaws = {cam: spec.yaw_deg for cam, spec in sensors.items()}
         for i in shards:
             raw = read_samples(self.urls[i], self.errors)
-            frames = (f for f in (decode_frame(r, cams, self.errors) for r in raw) if f is not None)
+            frames = (f for f in (decode_frame(r, sensors, self.errors) for r in raw) if f is not None)
             if self.spec.pairs:
                 for a, b in pair_frames(frames, self.spec.offset):
-                    for cam in cams:
-                        yield view(a, cam), view(b, cam)
+                    for cam, yaw in yaws.items():
+                        yield view(a, cam, yaw), view(b, cam, yaw)
             else:
                 for fr in frames:
-                    for cam in cams:
-                        yield view(fr, cam)
+                    for cam, yaw in yaws.items():
+                        yield view(fr, cam, yaw)
 
 
 def collate_views(views: list[dict]) -> dict[str, torch.Tensor]:
     """Images stay uint8; HWC stacked and viewed as NCHW is already channels-last."""
     images = torch.from_numpy(np.stack([v["image"] for v in views])).permute(0, 3, 1, 2)
     return {"image": images, "key": [v["key"] for v in views], "meta": [v["meta"] for v in views],
-            "url": [v["url"] for v in views],
+            "url": [v["url"] for v in views], "camera": [v["camera"] for v in views],
             "speed": torch.tensor([v["speed"] for v in views], dtype=torch.float32),
             "command": torch.tensor([v["command"] for v in views], dtype=torch.long),
             "action": torch.tensor([v["action"] for v in views], dtype=torch.float32),

@@ -135,4 +135,6 @@ def make_subset(src: str | Path, out: str | Path, *, fraction: float | None = No
     config = {"source": str(src.resolve()), "fraction": fraction, "hours": hours, "seed": seed,
               "window": window, "sigma": sigma, "windows": len(picked),
               "source_config": manifest.get("config", {})}
-    return write_manifest(out, shards, fps=fps, sensors=["central"], config=config, episodes=episodes)
+    specs = {k: v for k, v in (manifest.get("sensor_specs") or {}).items() if k == "central"}
+    return write_manifest(out, shards, fps=fps, sensors=["central"], sensor_specs=specs, config=config,
+                          episodes=episodes)

@@ -12,10 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .format import CAMERAS, COMMANDS, IMAGE_SIZE
+from arl.sim.sensor import SensorSpec, sensor_spec
+
+from .format import COMMANDS, DatasetError
 from .writer import write_manifest, write_shard
 
-H, W = IMAGE_SIZE
+H, W = 88, 200  # the paper's camera image, which these frames imitate
 _rows, _cols = np.mgrid[0:H, 0:W].astype(np.float32)
 
 
@@ -49,7 +51,9 @@ def render(psi: float, speed: float, hazards: tuple[int, int, int], cam_yaw: flo
 def episode(index: int, frames: int, rng: np.random.Generator, cameras=("central",),
             fps: float = 20.0) -> list[dict]:
     """One episode with smooth heading, speed and action signals and occasional hazards;
-    ``labels`` hold a few of the simulator's (pose, hazard distances, light state)."""
+    ``labels`` hold a few of the simulator's (pose, hazard distances, light state).
+    ``cameras``: sensor names (their yaw turns the road) or SensorSpecs."""
+    yaws = {spec.name: np.radians(spec.yaw_deg or 0.0) for spec in synthetic_sensors(cameras).values()}
     psi = 0.0
     x, y, yaw = 0.0, 0.0, float((index * 0.7 + np.pi) % (2 * np.pi) - np.pi)
     speed = rng.uniform(0, 6)
@@ -85,8 +89,7 @@ def episode(index: int, frames: int, rng: np.random.Generator, cameras=("central
                            "pedestrian_distance": 8.0 if ped else None, "vehicle_distance": 8.0 if veh else None,
                            "light_distance": 8.0 if red else None, "light_state": "red" if red else "none",
                            "route_progress": round(f / frames, 5)}}
-        yaws = {"central": 0.0, "left": -np.pi / 6, "right": np.pi / 6}
-        images = {cam: render(psi, speed, hazards, yaws[cam], rng) for cam in cameras}
+        images = {cam: render(psi, speed, hazards, yaw, rng) for cam, yaw in yaws.items()}
         out.append({"images": images, "meta": meta})
     return out
 
@@ -94,16 +97,29 @@ def episode(index: int, frames: int, rng: np.random.Generator, cameras=("central
 def make_dataset(out_dir: str | Path, episodes: int = 4, frames_per_episode: int = 50,
                  episodes_per_shard: int = 1, cameras=("central",), seed: int = 0) -> dict:
     """Write a complete synthetic dataset folder; returns its manifest."""
-    for cam in cameras:
-        if cam not in CAMERAS:
-            raise ValueError(f"unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
+    sensors = synthetic_sensors(cameras)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     shards = []
     for s, first in enumerate(range(0, episodes, episodes_per_shard)):
         eps = [episode(e, frames_per_episode, np.random.default_rng([seed, e]), cameras)
                for e in range(first, min(first + episodes_per_shard, episodes))]
-        shards.append(write_shard(out / f"shard-{s:06d}.tar", eps))
+        shards.append(write_shard(out / f"shard-{s:06d}.tar", eps,
+                                  shapes={n: spec.shape for n, spec in sensors.items()}))
     config = {"source": "synthetic", "episodes": episodes, "frames_per_episode": frames_per_episode,
-              "cameras": list(cameras), "seed": seed}
-    return write_manifest(out, shards, fps=20.0, sensors=list(cameras), config=config, episodes=episodes)
+              "cameras": list(sensors), "seed": seed}
+    return write_manifest(out, shards, fps=20.0, sensors=list(sensors), sensor_specs=sensors, config=config,
+                          episodes=episodes)
+
+
+def synthetic_sensors(cameras) -> dict[str, SensorSpec]:
+    """The specs of ``cameras`` (names of installed sensors, or specs): cameras of the
+    paper's image size, which these frames are drawn at."""
+    specs = {}
+    for cam in cameras:
+        spec = cam if isinstance(cam, SensorSpec) else sensor_spec(cam)
+        if spec.shape != (H, W, 3):
+            raise DatasetError(f"synthetic data draws {H}x{W} RGB camera images; sensor '{spec.name}' "
+                               f"declares {spec.shape}")
+        specs[spec.name] = spec
+    return specs

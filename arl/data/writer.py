@@ -21,7 +21,7 @@ from PIL import Image
 from arl.atomic import atomic_path, write_bytes
 
 from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, FORMAT_NAME, FORMAT_VERSION,
-                     IMAGE_SIZE, DatasetError, missing_meta_keys, sample_key)
+                     DatasetError, missing_meta_keys, sample_key)
 
 
 def encode_jpeg(image: np.ndarray, quality: int = 90) -> bytes:
@@ -72,12 +72,14 @@ class LabelStats:
                                         "note": "counts[0] < edges[0] <= counts[1] < edges[1] ..."}}
 
 
-def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "") -> dict:
+def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "",
+                shapes: dict[str, tuple] | None = None) -> dict:
     """Write one shard of whole episodes; returns its manifest entry.
 
     Each frame is ``{"images": {"central": HxWx3 uint8, ...}, "meta": {...}}`` (or
-    ``"jpegs"`` with bytes already encoded). The tar is written under a temporary name
-    and renamed only once complete and synced.
+    ``"jpegs"`` with bytes already encoded); ``shapes`` (sensor -> (H, W, 3)) is what
+    the images must be. The tar is written under a temporary name and renamed only once
+    complete and synced.
     """
     path = Path(path)
     stats = LabelStats()
@@ -95,8 +97,8 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
                     key = sample_key(meta["episode"], meta["frame"], key_prefix)
                     jpegs = fr.get("jpegs") or {}
                     for cam, img in sorted(fr.get("images", {}).items()):
-                        if img.shape[:2] != IMAGE_SIZE:
-                            raise DatasetError(f"{path}: {key}.{cam}.jpg has shape {img.shape[:2]}, not {IMAGE_SIZE}")
+                        if shapes is not None and img.shape != tuple(shapes.get(cam, ())):
+                            raise DatasetError(f"{path}: {key}.{cam}.jpg has shape {img.shape}, not {tuple(shapes.get(cam, ()))}")
                         jpegs = {**jpegs, cam: encode_jpeg(img)}
                     for cam, data in sorted(jpegs.items()):
                         _add(tar, f"{key}.{cam}.jpg", data)
@@ -108,8 +110,11 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
 
 
 def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: list[str],
-                   config: dict, episodes: int) -> dict:
-    """The manifest, written last: a folder without one is, by definition, unfinished."""
+                   config: dict, episodes: int, sensor_specs: dict | None = None) -> dict:
+    """The manifest, written last: a folder without one is, by definition, unfinished.
+
+    ``sensor_specs``: what each sensor was collected as (``SensorSpec`` or its JSON),
+    which training reads (arl.data.sensors)."""
     stats = LabelStats()
     for shard in shards:
         lab = shard["labels"]
@@ -123,6 +128,8 @@ def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: lis
         "format": FORMAT_NAME, "version": FORMAT_VERSION,
         "frames": frames, "episodes": episodes, "hours": frames / fps / 3600.0, "fps": fps,
         "sensors": sensors, "config": config,
+        "sensor_specs": {name: spec if isinstance(spec, dict) else spec.to_json()
+                         for name, spec in (sensor_specs or {}).items()},
         "shards": [{k: s[k] for k in ("name", "frames", "episodes", "sha256")} for s in shards],
         "labels": stats.to_json(),
     }

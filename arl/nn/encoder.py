@@ -12,6 +12,7 @@ from torch import nn
 
 COMMANDS = ("follow", "left", "right", "straight")
 SPEED_SCALE = 12.0  # m/s; the original divided the forward speed by 12
+DRY_RUN_SIZE = (88, 200)  # any image a trunk takes has the same channels per stage
 
 
 def mlp(*sizes: int, dropout_before_last: float = 0.0) -> nn.Sequential:
@@ -54,12 +55,10 @@ class Encoder(nn.Module):
     @torch.no_grad()
     def stage_channels(self) -> dict[str, int]:
         """Channels per stage, found with a dry run that leaves batch-norm statistics alone."""
-        from arl.data.format import IMAGE_SIZE
-
         was_training = self.training
         self.eval()
         try:
-            maps = self.feature_maps(torch.zeros(1, 3, *IMAGE_SIZE))
+            maps = self.feature_maps(torch.zeros(1, 3, *DRY_RUN_SIZE))
         finally:
             self.train(was_training)
         return {name: m.shape[1] for name, m in maps.items()}

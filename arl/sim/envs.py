@@ -15,6 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from arl.sim.scene import WEATHER_SETS
+from arl.sim.sensor import check_image
 from arl.sim.world import COMMANDS, World
 
 AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle")
@@ -25,7 +26,8 @@ class TownEnv(gym.Env):
 
     ``weather``: a weather name, a set of ``WEATHER_SETS`` (``"train"``, ``"new"``, ``"all"``:
     one of the set, drawn per episode), or a list. ``sensors``: plugin names of the ``arl.sensors`` group, built with
-    ``sensor_params[name]``. An episode ends on a collision (``terminate_on_collision``),
+    ``sensor_params[name]`` (arl.sim.sensor); every image is checked against what its
+    sensor declares. An episode ends on a collision (``terminate_on_collision``),
     on reaching the goal, or when the ego is more than ``max_route_distance_m`` off its
     route; it is truncated after ``timeout_s_per_m`` seconds per metre of route (or
     ``max_steps``). Other keywords go to :class:`arl.sim.world.World` (``lookahead_m``:
@@ -39,7 +41,7 @@ class TownEnv(gym.Env):
                  sensors=(), sensor_params: dict | None = None, terminate_on_collision: bool = True,
                  timeout_s_per_m: float = 0.8, max_route_distance_m: float = 30.0,
                  max_steps: int | None = None, render_mode: str | None = None, **world_kwargs):
-        from arl.registry import registry
+        from arl.sim.sensor import build_sensor
 
         self.world = World(town, traffic, **world_kwargs)
         self.town, self.traffic = self.world.spec.name, traffic
@@ -49,12 +51,12 @@ class TownEnv(gym.Env):
         self.weather = self.weathers[0]
         params = sensor_params or {}
         self.sensor_names = list(sensors)
-        self.sensors = {}
+        self.sensors, self.sensor_specs = {}, {}
         for name in self.sensor_names:
-            sensor = registry("sensors").get(name)(**params.get(name, {}))
+            sensor, spec = build_sensor(name, params.get(name))
             sensor.setup(self.world.static)
-            self.sensors[name] = sensor
-        obs = {name: spaces.Box(0, 255, tuple(s.shape), np.uint8) for name, s in self.sensors.items()}
+            self.sensors[name], self.sensor_specs[name] = sensor, spec
+        obs = {name: _space(spec) for name, spec in self.sensor_specs.items()}
         obs["speed"] = spaces.Box(0.0, 100.0, (1,), np.float32)  # m/s; the car tops out at 25
         obs["command"] = spaces.Discrete(len(COMMANDS))
         self.observation_space = spaces.Dict(obs)
@@ -100,7 +102,10 @@ class TownEnv(gym.Env):
         if not self.sensors:
             return {}
         frame = self.world.frame_state()
-        return {name: s.render(frame, self.weather) for name, s in self.sensors.items()}
+        images = {name: s.render(frame, self.weather) for name, s in self.sensors.items()}
+        for name, image in images.items():
+            check_image(self.sensor_specs[name], image)
+        return images
 
     def _obs(self, labels) -> dict:
         self._progress = labels["route_progress"]
@@ -119,19 +124,25 @@ class TownEnv(gym.Env):
         }
 
 
+def _space(spec) -> spaces.Box:
+    dtype = np.dtype(spec.dtype)
+    if dtype.kind in "ui":
+        return spaces.Box(np.iinfo(dtype).min, np.iinfo(dtype).max, spec.shape, dtype)
+    return spaces.Box(-np.inf, np.inf, spec.shape, dtype)
+
+
 def env_id(town: str) -> str:
     return f"arl/{town[:1].upper()}{town[1:]}-v0"
 
 
 def register_envs() -> None:
-    """``arl/Town01-v0``, ``arl/Town02-v0`` and one id per installed town plugin."""
-    names = {"town01", "town02"}
+    """One id per installed town plugin: ``arl/Town01-v0``, ``arl/Town02-v0``, ..."""
     from arl.registry import PluginError, registry
 
     try:
-        names |= set(registry("towns").names())
+        names = registry("towns").names()
     except PluginError:  # a town registered twice must not break `import arl`; it fails on use
-        pass
-    for name in sorted(names):
+        names = []
+    for name in names:
         if env_id(name) not in gym.registry:
             gym.register(env_id(name), entry_point="arl.sim.envs:TownEnv", kwargs={"town": name})

@@ -112,11 +112,34 @@ def test_unwritable_folder_is_one_line(tmp_path):
                                              ("policy=drunk", "policy: 'drunk' is not one of expert, random"),
                                              ("cameras=[left]", "central camera is required"),
                                              ("episods=3", "episods"),
+                                             ("cameras=[central,sonar]", "cameras: unknown sensor 'sonar'; sensors: "),
+                                             ("traffic=rush", "traffic: town town01 has no traffic 'rush'; its presets: "
+                                                              "empty, regular, dense"),
+                                             ("sensor_params={left:{fov_deg:90}}",
+                                              "sensor_params.left: 'left' is not collected; cameras: central"),
                                              ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be > 0 "
                                                                "metres, not 0")])
 def test_bad_config(tmp_path, override, needle):
     proc = collect(tmp_path / "x", override, check=False)
     assert proc.returncode != 0 and needle in proc.stderr
+
+
+def test_sensor_parameters_reach_the_data_and_the_loader(tmp_path):
+    """A camera turned by sensor_params: the manifest keeps its spec, the loader its yaw."""
+    import math
+
+    out = tmp_path / "yawed"
+    collect(out, "episodes=1", "workers=1", "cameras=[central,left]", "sensor_params={left:{yaw_deg:-15}}")
+    specs = read_manifest(out)["sensor_specs"]
+    assert specs["left"] == {"shape": [88, 200, 3], "dtype": "uint8", "yaw_deg": -15.0, "params": {"yaw_deg": -15}}
+    assert specs["central"]["yaw_deg"] == 0.0
+    assert run_cli("arl", "data", "check", str(out)).returncode == 0
+    dm = ShardDataModule(str(out), batch_size=2, num_workers=0, cameras=["central", "left"], shuffle_buffer=1)
+    dm.setup()
+    stream = dm.train_dataloader().stream
+    central, left = list(stream._items(stream.slot_shards(0, 0)))[:2]
+    assert left["camera"] == "left" and central["key"] == left["key"]
+    assert math.isclose(left["relative_angle"], central["relative_angle"] + math.radians(15), abs_tol=1e-6)
 
 
 def test_parts_on_the_joblib_launcher(reference, tmp_path):

@@ -204,9 +204,9 @@ def _rewrite_member(path, name, change):
             tar.addfile(m, io.BytesIO(data))
 
 
-def test_missing_camera_member_is_named(frames_data):
+def test_a_camera_the_dataset_lacks_is_named(frames_data):
     msg = _first_error(frames_data, cameras=["central", "left"])
-    assert "has no 'left.jpg'" in msg
+    assert msg.endswith("has no sensor 'left' (data.cameras asks for it); its sensors: central")
 
 
 def test_skip_mode_counts_and_goes_on(frames_data, tmp_path):

@@ -14,7 +14,11 @@ class BEV:
     Ground materials in the town's colours, buildings dark, vehicles blue, pedestrians
     magenta, lights in their state's colour, the ego white; the weather is ignored.
     ``ego_row`` moves the ego down the image (e.g. 144 to see 36 m ahead).
+    It is no camera: ``yaw_deg`` None keeps a frame's action and angles as they are.
     """
+
+    yaw_deg = None
+    dtype = np.uint8
 
     def __init__(self, size: int = 192, resolution: float = 0.25, ego_row: float | None = None):
         self.view = TopDown(size, resolution, ego_row)

@@ -1,44 +1,9 @@
-"""The three RGB cameras of the paper's data collection, as ``arl.sensors`` plugins.
-
-Each is the reference 800x600, 100 deg camera after the dataset's crop (rows 65..460)
-and resize to 88x200, pitched 15 deg down, 2.0 m ahead of the ego centre and 1.4 m up;
-the lateral ones are yawed 30 deg (yaw > 0 looks right). Rendering is pure numpy and
-deterministic: the same StaticScene, FrameState and weather give the same pixels.
-"""
+"""The three RGB cameras of the paper's data collection, as ``arl.sensors`` plugins
+(the camera itself is :class:`arl.sim.camera.Camera`)."""
 
 from __future__ import annotations
 
-import numpy as np
-
-from arl.sim.render.camera import CameraSpec
-from arl.sim.render.view import CameraView
-from arl.sim.scene import FrameState, StaticScene
-
-
-class Camera:
-    """Forward RGB pinhole camera rigid to the ego (set ``yaw_deg`` to turn it)."""
-
-    yaw_deg = 0.0
-
-    def __init__(self, width: int = 200, height: int = 88, yaw_deg: float | None = None,
-                 pitch_deg: float = -15.0, fov_deg: float = 100.0,
-                 mount: tuple[float, float, float] = (2.0, 0.0, 1.4),
-                 object_range: float = 60.0, building_range: float = 150.0,
-                 oversample: float = 1.0, rain_seed: int = 0):
-        spec = CameraSpec(width=width, height=height, fov_deg=fov_deg, pitch_deg=pitch_deg,
-                          yaw_deg=self.yaw_deg if yaw_deg is None else yaw_deg,
-                          mount=tuple(mount))
-        self.view = CameraView(spec, object_range, building_range, oversample, rain_seed)
-
-    @property
-    def shape(self) -> tuple[int, int, int]:
-        return self.view.shape
-
-    def setup(self, static: StaticScene) -> None:
-        self.view.setup(static)
-
-    def render(self, frame: FrameState, weather: str) -> np.ndarray:
-        return self.view.render(frame, weather)
+from arl.sim.camera import Camera
 
 
 class Central(Camera):

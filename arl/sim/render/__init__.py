@@ -2,7 +2,7 @@
 
 The renderer consumes only ``arl.sim.scene`` (StaticScene, FrameState), so the world
 and the sensors are developed and tested apart. No OpenGL and no threads: the same
-inputs give the same pixels on any machine. Entry points for users are the plugins
-in ``arl.plugins.sensors``; ``bench.run_render_bench`` times them and ``sheet`` draws
-the contact sheet (``tools/contact_sheet.py``).
+inputs give the same pixels on any machine. Users reach them as ``arl.sensors`` plugins
+(the camera sensor is ``arl.sim.camera.Camera``); ``bench.run_render_bench`` times them
+and ``sheet`` draws the contact sheet (``tools/contact_sheet.py``).
 """

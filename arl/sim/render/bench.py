@@ -20,10 +20,9 @@ TRAFFIC = {"empty": (0, 0), "regular": (20, 125), "dense": (100, 400)}
 
 
 def _sensors() -> dict:
-    from arl.plugins.sensors.bev import BEV
-    from arl.plugins.sensors.cameras import Central, Left, Right
+    from arl.sim.sensor import build_sensor
 
-    return {"central": Central(), "left": Left(), "right": Right(), "bev": BEV()}
+    return {name: build_sensor(name)[0] for name in ("central", "left", "right", "bev")}
 
 
 def _fixture_stream(traffic: str, frames: int, seed: int):

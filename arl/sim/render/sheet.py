@@ -18,10 +18,9 @@ _LABEL_W = 150
 
 
 def make_sensors() -> dict:
-    from arl.plugins.sensors.bev import BEV
-    from arl.plugins.sensors.cameras import Central, Left, Right
+    from arl.sim.sensor import build_sensor
 
-    return {"left": Left(), "central": Central(), "right": Right(), "bev": BEV()}
+    return {name: build_sensor(name)[0] for name in SENSOR_ORDER}
 
 
 def world_frames(town: str, steps: tuple[int, ...], seed: int = 0, traffic: str = "regular"):
