@@ -7,10 +7,11 @@ defaults:
 
 stage: drive
 town: town01          # town01 (training) | town02 (new) | a town plugin
-traffic: dense        # empty | regular | dense
+traffic: dense        # empty | regular | dense | a town plugin's own preset
 weather: train        # train | new | all | one weather name
 weathers_per_route: all  # all: each route under every weather of the set (NoCrash); one: weathers cycle over routes
 lookahead_m: 5.0      # psi aims at the route point this far ahead (as the data it was learnt from)
+sensor_params: null   # sensor name -> its parameters, e.g. {central: {fov_deg: 90}} (as the data was collected)
 # agent=affordances: where the affordances come from (ground_truth | model)
 affordances: ground_truth
 # agent=affordances affordances=model: an arl-probe run folder;

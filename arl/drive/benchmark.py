@@ -23,8 +23,9 @@ from arl.config import ConfigError
 from arl.drive.episode import Episode, make_env, run_episode
 from arl.drive.routes import route_spec
 from arl.sim.labels import LOOKAHEAD_M
-from arl.sim.scene import TRAFFIC, WEATHER_SETS, WEATHERS
-from arl.sim.world import check_lookahead
+from arl.sim.scene import WEATHER_SETS, WEATHERS
+from arl.sim.sensor import check_sensor_params
+from arl.sim.world import check_lookahead, resolve_town
 
 WEATHERS_PER_ROUTE = ("all", "one")
 
@@ -45,6 +46,7 @@ class Condition:
     max_steps: int | None = None  # and episodes (a cut episode is a timeout)
     weathers_per_route: str = "all"  # NoCrash's; "one" cycles the weathers over the routes
     lookahead_m: float = LOOKAHEAD_M  # how far ahead the route point of psi lies
+    sensor_params: dict = field(default_factory=dict)  # sensor name -> its parameters (arl.sim.sensor)
 
     def weathers(self) -> tuple[str, ...]:
         if self.weather in WEATHER_SETS:
@@ -69,12 +71,15 @@ def episode_seed(seed: int, route: int, repetition: int) -> int:
 
 
 def check_town(town: str) -> None:
-    from arl.registry import PluginError, registry
+    from arl.registry import registry
 
-    try:
-        registry("towns").get(town)
-    except PluginError:
-        raise ConfigError(f"town: '{town}' does not exist; towns: {', '.join(registry('towns').names())}") from None
+    if town not in registry("towns"):
+        raise ConfigError(f"town: '{town}' does not exist; towns: {', '.join(registry('towns').names())}")
+
+
+def traffic_presets(town: str) -> dict[str, tuple[int, int]]:
+    """The town's traffic presets (its spec's), which the benchmark drives by name."""
+    return resolve_town(town).presets()
 
 
 # ---- what one process keeps between episodes
@@ -100,11 +105,14 @@ class WorkerState:
         agent = self.agent(condition)
         sensors = list(agent.sensors)
         if condition.video_dir is not None:
-            sensors += [s for s in ("central", "bev") if s not in sensors]
-        key = (condition.town, condition.traffic, tuple(sensors), condition.max_steps, condition.lookahead_m)
+            from arl.drive.video import SENSORS
+
+            sensors += [s for s in SENSORS if s not in sensors]
+        key = (condition.town, condition.traffic, tuple(sensors), condition.max_steps, condition.lookahead_m,
+               repr(condition.sensor_params))
         if key not in self.envs:
             self.envs[key] = make_env(condition.town, condition.traffic, sensors, condition.max_steps,
-                                      condition.lookahead_m)
+                                      condition.lookahead_m, condition.sensor_params)
         return self.envs[key], agent
 
     def drive(self, condition: Condition, episode: tuple) -> Episode:
@@ -141,22 +149,25 @@ def _drive_in_pool(job: tuple[int, tuple[Condition, tuple]]) -> tuple[int, Episo
 
 def check_condition(condition: Condition) -> None:
     check_town(condition.town)
-    if condition.traffic not in TRAFFIC:
-        raise ConfigError(f"traffic: '{condition.traffic}' is not one of {', '.join(TRAFFIC)}")
+    presets = traffic_presets(condition.town)
+    if condition.traffic not in presets:
+        raise ConfigError(f"traffic: town {condition.town} has no traffic '{condition.traffic}'; "
+                          f"its presets: {', '.join(presets)}")
     if condition.repetitions < 1:
         raise ConfigError(f"repetitions: must be at least 1, not {condition.repetitions}")
     if condition.weathers_per_route not in WEATHERS_PER_ROUTE:
         raise ConfigError(f"weathers_per_route: '{condition.weathers_per_route}' is not one of "
                           f"{', '.join(WEATHERS_PER_ROUTE)}")
     check_lookahead(condition.lookahead_m)
+    check_sensor_params(condition.sensor_params)
     condition.weathers()
 
 
 def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool = False) -> list[list[Episode]]:
     """The episodes of each condition (sorted by repetition, route), all run in one pool.
 
-    Dense traffic goes first: its episodes are the slowest, and starting them early keeps
-    every worker busy until the end."""
+    The busiest traffic goes first (most vehicles and walkers): its episodes are the
+    slowest, and starting them early keeps every worker busy until the end."""
     from tqdm import tqdm
 
     if workers < 1:
@@ -165,7 +176,7 @@ def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool
     for condition in conditions:
         check_condition(condition)
         state.agent(condition)  # a bad agent config or checkpoint fails here, once
-    cost = {"dense": 0, "regular": 1, "empty": 2}
+    crowd = {(t.town, t.traffic): sum(traffic_presets(t.town)[t.traffic]) for t in conditions}
     jobs, copies, seen = [], [], set()  # a weather-blind episode is driven once, then copied
     for i, t in enumerate(conditions):
         for e in t.episodes():
@@ -176,7 +187,7 @@ def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool
             if key is not None:
                 seen.add(key)
             jobs.append((i, (t, e), key))
-    jobs.sort(key=lambda j: cost[j[1][0].traffic])
+    jobs.sort(key=lambda j: -crowd[j[1][0].town, j[1][0].traffic])
     bar = tqdm(total=len(jobs), unit="episode", desc="drive", disable=not progress, smoothing=0.05)
     results: list[list[Episode]] = [[] for _ in conditions]
     driven: dict[tuple, Episode] = {}

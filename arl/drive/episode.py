@@ -45,14 +45,16 @@ class Episode:
         return asdict(self)
 
 
-def make_env(town: str, traffic: str, sensors=(), max_steps: int | None = None, lookahead_m: float = LOOKAHEAD_M):
+def make_env(town: str, traffic: str, sensors=(), max_steps: int | None = None, lookahead_m: float = LOOKAHEAD_M,
+             sensor_params: dict | None = None):
     """``max_steps`` cuts episodes short (counted as timeouts): quick checks only;
-    ``lookahead_m``: how far ahead lies the route point that psi aims at."""
+    ``lookahead_m``: how far ahead lies the route point that psi aims at;
+    ``sensor_params``: sensor name -> the parameters it is built with."""
     from arl.sim.envs import TownEnv
 
-    return TownEnv(town=town, traffic=traffic, sensors=list(sensors), terminate_on_collision=True,
-                   timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M, max_steps=max_steps,
-                   lookahead_m=lookahead_m)
+    return TownEnv(town=town, traffic=traffic, sensors=list(sensors), sensor_params=sensor_params,
+                   terminate_on_collision=True, timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M,
+                   max_steps=max_steps, lookahead_m=lookahead_m)
 
 
 def outcome_of(labels: dict, truncated: bool) -> str:

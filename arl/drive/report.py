@@ -95,6 +95,14 @@ def _conditions(rows: list[dict]) -> list[str]:
     return sorted(conds, key=key)
 
 
+def _columns(rows: list[dict]) -> list[str]:
+    """The paper's traffic levels, then any other preset a town plugin brings (in the
+    order first seen), then the traffic-light column where there is one."""
+    levels = [t for r in rows for c in r["conditions"].values() for t in c if t != "tl"]
+    cols = [*TRAFFIC, *dict.fromkeys(t for t in levels if t not in TRAFFIC)]
+    return cols + ["tl"] if any("tl" in c for r in rows for c in r["conditions"].values()) else cols
+
+
 def _cell(stat: dict | None, latex: bool = False) -> str:
     if not stat or stat["mean"] is None:
         return "-"
@@ -105,7 +113,7 @@ def _cell(stat: dict | None, latex: bool = False) -> str:
 def format_table(rows: list[dict], fmt: str = "markdown") -> str:
     """``markdown``, ``latex`` (a booktabs tabular as in the paper) or ``csv``."""
     conds = _conditions(rows)
-    cols = [*TRAFFIC, "tl"] if any("tl" in c for r in rows for c in r["conditions"].values()) else list(TRAFFIC)
+    cols = _columns(rows)
     names = {"empty": "Empty", "regular": "Regular", "dense": "Dense", "tl": "T.L."}
     if fmt == "csv":
         buf = io.StringIO()
@@ -122,13 +130,14 @@ def format_table(rows: list[dict], fmt: str = "markdown") -> str:
     body = [[r["technique"]] + [_cell(r["conditions"].get(c, {}).get(t), fmt == "latex") for c in conds for t in cols]
             for r in rows]
     if fmt == "markdown":
-        head = ["Technique"] + [f"{c}: {names[t]}" if t == "empty" else names[t] for c in conds for t in cols]
+        head = ["Technique"] + [f"{c}: {names.get(t, t)}" if i == 0 else names.get(t, t)
+                                for c in conds for i, t in enumerate(cols)]
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         return "\n".join(lines + ["| " + " | ".join(b) + " |" for b in body]) + "\n"
     if fmt == "latex":
         spec = "l" + ("c" + "c" * len(cols)) * len(conds)
         group = " & ".join(rf"& \multicolumn{{{len(cols)}}}{{c}}{{{c}}}" for c in conds)
-        sub = " & ".join("& " + " & ".join(names[t] for t in cols) for _ in conds)
+        sub = " & ".join("& " + " & ".join(names.get(t, t).replace("_", "\\_") for t in cols) for _ in conds)
         lines = [rf"\begin{{tabular}}{{@{{}}{spec}@{{}}}}", r"\toprule", rf" {group} \\",
                  rf"Technique {sub} \\", r"\midrule"]
         for b in body:

@@ -23,7 +23,7 @@ from arl.drive.routes import select_routes
 log = logging.getLogger("arl.drive")
 TOP_LEVEL = {"stage", "agent", "affordances", "model_ckpt", "town", "traffic", "weather", "routes", "route",
              "repetitions", "seed", "workers", "video", "progress", "out_dir", "max_route_m", "max_steps", "label",
-             "weathers_per_route", "lookahead_m"}
+             "weathers_per_route", "lookahead_m", "sensor_params"}
 
 
 def _values(value) -> tuple[list, bool]:
@@ -50,7 +50,7 @@ def conditions_from_config(cfg: DictConfig, run_dir: Path) -> list[tuple[Path, C
                                       max_route_m=None if cfg.max_route_m is None else float(cfg.max_route_m),
                                       max_steps=None if cfg.max_steps is None else int(cfg.max_steps),
                                       weathers_per_route=str(cfg.weathers_per_route),
-                                      lookahead_m=cfg.lookahead_m)))
+                                      lookahead_m=cfg.lookahead_m, sensor_params=to_kwargs(cfg.sensor_params or {}))))
     return out
 
 
@@ -71,6 +71,7 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
                 "repetitions": condition.repetitions, "seed": condition.seed,
                 "max_route_m": condition.max_route_m, "max_steps": condition.max_steps,
                 "weathers_per_route": condition.weathers_per_route, "lookahead_m": condition.lookahead_m,
+                "sensor_params": condition.sensor_params,
                 "label": cfg.label}
         res = write_run(folder, eps, meta)
         results.append(res)

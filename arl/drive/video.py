@@ -12,6 +12,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
+from arl.sim.sensor import CENTRAL
+
+SENSORS = (CENTRAL, "bev")  # what a video shows, side by side
 STRIP_H = 46
 SHORT = {"pedestrian_hazard": "ped", "vehicle_hazard": "veh", "red_light": "red", "relative_angle": "psi"}
 
@@ -22,7 +25,7 @@ def _fmt(v) -> str:
 
 def compose(obs: dict, info: dict, action, predicted: dict | None) -> np.ndarray:
     """One video frame (uint8 HWC): camera and bev, each 200 px wide, over the strip."""
-    cam = Image.fromarray(obs["central"])
+    cam = Image.fromarray(obs[CENTRAL])
     bev = Image.fromarray(obs["bev"]).resize((cam.height * 2, cam.height * 2))
     width = cam.width + bev.width
     frame = Image.new("RGB", (width, bev.height + STRIP_H), (20, 20, 20))

@@ -42,7 +42,9 @@ WEATHERS = TRAIN_WEATHERS + NEW_WEATHERS
 # what ``weather=`` takes besides one weather's name (collection, envs, the benchmark)
 WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS, "all": WEATHERS}
 
-# The benchmark's traffic levels: every town's traffic presets have these names.
+# The traffic levels of the paper's tables, in their order: the built-in towns' presets.
+# A town plugin may bring other presets (TownSpec.traffic); collection and the benchmark
+# take any of a town's presets by name.
 TRAFFIC = ("empty", "regular", "dense")
 
 
@@ -57,7 +59,8 @@ class StaticScene:
     ``building_style``: int32 [N], an index into the town's building palette.
     ``light_poles``: float32 [L, 4] = (x, y, facing_yaw, height): where each signal
     head stands and the direction its lamp faces (towards the traffic it controls).
-    ``style``: the town's look (``"town01"``, ``"town02"``, ...), chosen by the renderer.
+    ``style``: the town's look, a palette's name (``"town01"``, ``"town02"``) or a
+    town's own ``Palette`` (arl.sim.render.palette).
     """
 
     name: str
@@ -68,7 +71,7 @@ class StaticScene:
     buildings: np.ndarray
     building_style: np.ndarray
     light_poles: np.ndarray
-    style: str = "town01"
+    style: object = "town01"
 
     @property
     def extent(self) -> tuple[float, float, float, float]:

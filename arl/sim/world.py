@@ -37,19 +37,19 @@ def check_lookahead(metres) -> float:
 
 
 def resolve_town(town) -> TownSpec:
-    """A TownSpec from a spec, a plugin name (``arl.towns`` entry point) or a built-in."""
+    """A TownSpec from a spec or a town plugin's name (the ``arl.towns`` registry); a
+    plugin whose spec is not a TownSpec, or is named otherwise, is one line naming it."""
     if isinstance(town, TownSpec):
         return town
     from arl.registry import PluginError, registry
 
-    try:
-        return registry("towns").get(town)()
-    except PluginError:
-        import importlib
-
-        if town not in ("town01", "town02"):
-            raise
-        return getattr(importlib.import_module(f"arl.plugins.towns.{town}"), town)()
+    spec = registry("towns").get(town)()
+    if not isinstance(spec, TownSpec):
+        raise PluginError(f"{registry('towns').origin(town)}: returned {type(spec).__name__}, not a TownSpec")
+    if spec.name != town:
+        raise PluginError(f"{registry('towns').origin(town)}: its TownSpec is named '{spec.name}'; "
+                          f"a town's spec name must be its registered name")
+    return spec
 
 
 class World:
@@ -71,7 +71,10 @@ class World:
         self.rm: RoadMap = roadmap(self.spec)
         presets = self.spec.presets()
         if traffic not in presets:
-            raise ValueError(f"unknown traffic '{traffic}' for {self.spec.name}; presets: {', '.join(presets)}")
+            from arl.config import ConfigError
+
+            raise ConfigError(f"traffic: town {self.spec.name} has no traffic '{traffic}'; "
+                              f"its presets: {', '.join(presets)}")
         nv, nw = presets[traffic]
         self.traffic_name = traffic
         self.dt, self.route_min_m, self.command_m = dt, route_min_m, command_m

@@ -1,8 +1,9 @@
 """The look of each town style: material, building and street-furniture colours.
 
 Styles differ enough (asphalt tone, sidewalk and grass hue, facades) that a model can
-tell the towns apart, as CARLA's Town01 and Town02 differ; unknown styles fall back to
-a stable pick so that a third-party town still renders (and always the same way).
+tell the towns apart, as CARLA's Town01 and Town02 differ. A town plugin brings its own
+look as a ``Palette`` in its spec's ``style``; an unknown style name falls back to a
+stable pick so that such a town still renders (and always the same way).
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Palette:
+    """Colours of a town's look (RGB tuples; hashable, so a TownSpec can hold one)."""
+
     ground: tuple  # one RGB per material of arl.sim.scene.MATERIALS
     buildings: tuple  # facade RGBs, indexed by StaticScene.building_style (modulo)
     window: tuple = (70, 86, 104)
@@ -48,7 +51,9 @@ PALETTES = {
 }
 
 
-def palette_for(style: str) -> Palette:
+def palette_for(style: "str | Palette") -> Palette:
+    if isinstance(style, Palette):
+        return style
     if style in PALETTES:
         return PALETTES[style]
     names = sorted(PALETTES)
