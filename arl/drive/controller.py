@@ -28,6 +28,8 @@ import numpy as np
 from arl.config import check_keys
 
 HAZARDS = ("pedestrian_hazard", "vehicle_hazard", "red_light")
+#: the affordances the controller reads, by name: the paper's four (arl's built-in plugins)
+NEEDED = (*HAZARDS, "relative_angle")
 PID_KEYS = ("kp", "ki", "kd", "i_limit")
 STANDSTILL_MS = 0.5  # below this speed the lateral integral is held
 

@@ -10,23 +10,37 @@ import torch
 from arl.data import tar
 from arl.data.format import DatasetError, read_manifest
 from arl.data.pipeline import shard_urls
-from arl.probe.affordance import label_of
+from arl.registry import registry
 
 
 def label_tensor(affordance, values: list) -> torch.Tensor:
-    return torch.tensor(values, dtype=torch.long if affordance.kind == "binary" else torch.float32)
+    return torch.tensor(values, dtype=affordance.dtype)
+
+
+def _origin(affordance) -> str:
+    reg = registry("affordances")
+    return reg.origin(affordance.name) if affordance.name in reg else f"affordance '{affordance.name}'"
 
 
 def labels_of_batch(affordances, metas: list[dict], keys: list[str], urls: list[str]) -> dict[str, torch.Tensor]:
+    """Each affordance's labels (its ``label(meta)`` hook) as one tensor of its dtype; a
+    label that is missing, null or unusable is one line naming the sample, the
+    affordance and its distribution."""
     out = {}
     for aff in affordances:
         values = []
         for meta, key, url in zip(metas, keys, urls):
             try:
-                values.append(label_of(meta, aff.key))
-            except (KeyError, TypeError):
-                raise DatasetError(f"{url}: sample '{key}' has no label '{aff.key}' "
-                                   f"(affordance '{aff.name}' needs it)") from None
+                value = aff.label(meta)
+            except (KeyError, TypeError, IndexError):
+                raise DatasetError(f"{url}: sample '{key}' has no label '{aff.key}', which {_origin(aff)} "
+                                   f"reads") from None
+            except ValueError as exc:
+                raise DatasetError(f"{url}: sample '{key}': label '{aff.key}' of {_origin(aff)}: {exc}") from None
+            if value is None:
+                raise DatasetError(f"{url}: sample '{key}': label '{aff.key}' is null, and {_origin(aff)} has no "
+                                   f"value for it (its label() hook may map null to one)")
+            values.append(value)
         out[aff.name] = label_tensor(aff, values)
     return out
 

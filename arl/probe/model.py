@@ -22,7 +22,18 @@ WEIGHTS, SPEC = "affordance_model.pt", "affordance_model.yaml"
 
 
 def affordances_by_name(names) -> list:
-    return [registry("affordances").get(n) for n in names]
+    """The affordance plugins of these names; one named otherwise is refused (heads,
+    metrics and saved models go by the name)."""
+    from arl.registry import PluginError
+
+    out = []
+    for name in names:
+        aff = registry("affordances").get(name)
+        if getattr(aff, "name", None) != name:
+            raise PluginError(f"{registry('affordances').origin(name)}: is named '{getattr(aff, 'name', None)}'; "
+                              f"an affordance's name must be its registered name")
+        out.append(aff)
+    return out
 
 
 class AffordanceModel(nn.Module):

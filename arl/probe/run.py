@@ -11,6 +11,7 @@ import csv
 import json
 import logging
 import math
+from dataclasses import asdict
 from pathlib import Path
 
 import lightning as L
@@ -25,6 +26,7 @@ from arl.nn.load import encoder_spec, load_encoder
 from arl.probe.features import cached_features
 from arl.probe.fit import FineTuner, fit_linear, fit_statistics, predict_stream
 from arl.probe.labels import read_labels
+from arl.report.table import metric_values
 from arl.probe.model import AffordanceModel, affordances_by_name
 
 log = logging.getLogger("arl.probe")
@@ -52,7 +54,31 @@ def describe_encoder(encoder_ckpt: str | Path) -> dict:
 
 def evaluate(affordances, outputs: dict, labels: dict) -> tuple[dict, dict]:
     preds = {a.name: a.predict(outputs[a.name]) for a in affordances}
-    return {a.name: a.metrics(labels[a.name], preds[a.name]) for a in affordances}, preds
+    metrics = {a.name: a.metrics(labels[a.name], preds[a.name]) for a in affordances}
+    for a in affordances:
+        check_columns(a, metrics[a.name])
+    return metrics, preds
+
+
+def check_columns(affordance, metrics: dict) -> None:
+    """Every number an affordance measures has a column in the report."""
+    from arl.registry import registry
+
+    declared = {c.key for c in affordance.columns()}
+    for path, value in metric_values(metrics).items():
+        if path not in declared:
+            reg = registry("affordances")
+            who = reg.origin(affordance.name) if affordance.name in reg else f"affordance '{affordance.name}'"
+            raise ConfigError(f"affordances: {who} returns metric '{path}' but declares no column for it "
+                              f"(columns: {', '.join(sorted(declared)) or 'none'})")
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise ConfigError(f"affordances: metric '{path}' of affordance '{affordance.name}' is {value!r}, "
+                              f"not a number or null")
+
+
+def report_columns(affordances) -> list[dict]:
+    """The report's columns of these affordances, as probe.json keeps them."""
+    return [{**asdict(c), "key": f"{a.name}.{c.key}"} for a in affordances for c in a.columns()]
 
 
 def write_predictions(path: Path, keys: list[str], affordances, labels: dict, preds: dict) -> None:
@@ -119,7 +145,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     model.save(run_dir)
     about = {**describe_encoder(cfg.encoder_ckpt), "mode": cfg.mode, "seed": cfg.seed,
              "encoder_ckpt": str(cfg.encoder_ckpt), "train": str(data.train), "test": str(data.test),
-             "train_frames": n_train, "test_frames": len(keys)}
+             "train_frames": n_train, "test_frames": len(keys), "columns": report_columns(affordances)}
     if cfg.label:
         about["label"] = cfg.label
     (run_dir / "probe.json").write_text(json.dumps(about, indent=1))

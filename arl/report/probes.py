@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from pathlib import Path
 
-from arl.report.table import Column, Row
+from arl.report.table import Column, Row, metric_values
 
 # the paper's row names and order
 PRETRAINING = {"none": "No pre-training", "imagenet": "ImageNet", "stdim": "Contrastive (ST-DIM)",
                "forward": "Forward", "inverse": "Inverse", "bc": "Behaviour Cloning"}
 ORDER = list(PRETRAINING)
-SHORT = {"pedestrian_hazard": "hp", "vehicle_hazard": "hv", "red_light": "hr"}
 
 
 def find_runs(folders) -> list[Path]:
@@ -45,7 +45,28 @@ def paper_order(labels) -> list[str]:
     return sorted(labels, key=rank)  # sorted() is stable: equal ranks keep the order given
 
 
+def run_columns(run: Path, metrics: dict, about: dict) -> list[Column]:
+    """The columns of one probe run: those its probe.json keeps (each affordance plugin
+    declares its own), or, for a run written without them, the installed plugins'."""
+    if "columns" in about:
+        return [Column(**c) for c in about["columns"]]
+    from arl.registry import PluginError, registry
+
+    out = []
+    for name in metrics:
+        try:
+            affordance = registry("affordances").get(name)
+        except PluginError:
+            raise FileNotFoundError(f"{run / 'probe.json'}: names no report columns and affordance '{name}' "
+                                    f"is not installed to say them") from None
+        out += [Column(**{**asdict(c), "key": f"{name}.{c.key}"}) for c in affordance.columns()]
+    return out
+
+
 def probe_table(folders) -> tuple[list[Row], list[Column]]:
+    """Rows of mean ± std over seeds; a column per number each affordance measures, in
+    the order its plugin declares them, grouped (F1 columns together, say) in the order
+    the groups first appear."""
     runs = find_runs(folders)
     if not runs:
         raise FileNotFoundError(f"no arl-probe runs (metrics.json + probe.json) under {', '.join(map(str, folders))}")
@@ -53,20 +74,13 @@ def probe_table(folders) -> tuple[list[Row], list[Column]]:
     columns: dict[str, Column] = {}
     for run in runs:
         metrics = json.loads((run / "metrics.json").read_text())
-        label = json.loads((run / "probe.json").read_text())["label"]
-        flat = {}
-        for name, m in metrics.items():
-            if "f1" in m:
-                key = f"{name}.f1"
-                columns.setdefault(key, Column(key, SHORT.get(name, name), "F1", True, 100.0, 0))
-                flat[key] = m["f1"]
-            if "mae_deg" in m:
-                for part in ("left", "straight", "right"):
-                    key = f"{name}.{part}"
-                    columns.setdefault(key, Column(key, part, "MAE°", False, 1.0, 2))
-                    flat[key] = m["mae_deg"].get(part)
-        groups.setdefault(label, []).append(flat)
-    cols = sorted(columns.values(), key=lambda c: (c.group != "F1", list(columns).index(c.key)))
+        about = json.loads((run / "probe.json").read_text())
+        for col in run_columns(run, metrics, about):
+            columns.setdefault(col.key, col)
+        flat = {f"{name}.{path}": v for name, m in metrics.items() for path, v in metric_values(m).items()}
+        groups.setdefault(about["label"], []).append(flat)
+    order = list(dict.fromkeys(c.group for c in columns.values()))
+    cols = sorted(columns.values(), key=lambda c: (order.index(c.group), list(columns).index(c.key)))
     rows = []
     for label in paper_order(groups):
         row = Row(row_label(label))

@@ -16,12 +16,28 @@ from typing import Callable
 
 @dataclass(frozen=True)
 class Column:
+    """One column: an affordance plugin declares its own (arl.probe.affordance), keyed
+    by the metric's dotted path in its metrics dict."""
+
     key: str                 # how a run's value is found (see the builders)
     title: str
     group: str = ""
     higher_is_better: bool = True
     scale: float = 1.0
     decimals: int = 0
+
+
+def metric_values(metrics: dict, prefix: str = "") -> dict[str, object]:
+    """The leaves of a metrics dict (metrics.json's, per affordance) by dotted path
+    (``mae_deg.left``): what a Column's key names."""
+    out: dict[str, object] = {}
+    for key, value in metrics.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(metric_values(value, f"{path}."))
+        else:
+            out[path] = value
+    return out
 
 
 @dataclass

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -13,6 +15,8 @@ class FakeModel:
     """AffordanceModel's predict interface: batch in, one array per affordance out."""
 
     calls: list = []
+    affordances = [SimpleNamespace(name=n) for n in ("pedestrian_hazard", "vehicle_hazard", "red_light",
+                                                       "relative_angle")]
 
     def predict(self, images, speed, command):
         FakeModel.calls.append((images.shape, images.dtype, speed.tolist(), command.tolist()))

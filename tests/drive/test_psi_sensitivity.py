@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -54,6 +55,9 @@ def test_a_biased_psi_settles_beside_the_centre_line(tool, monkeypatch):
 
 class StraightAhead:
     """A stand-in arl-probe model: no hazard, psi 0.05 rad whatever it sees."""
+
+    affordances = [SimpleNamespace(name=n) for n in ("pedestrian_hazard", "vehicle_hazard", "red_light",
+                                                       "relative_angle")]
 
     def predict(self, images, speed, command):
         assert images.shape == (1, 88, 200, 3)

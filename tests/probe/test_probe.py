@@ -21,7 +21,7 @@ from arl.report.table import Column, Row, marks, to_latex, to_markdown
 from arl.train.export import save_encoder
 
 from cli_helpers import run_cli
-from stage_helpers import stage_config
+from arl.testing.stages import stage_config
 
 FOUR = ["pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"]
 
@@ -120,7 +120,7 @@ def test_probe_table_from_fixture_runs(tmp_path):
             (run / "probe.json").write_text(json.dumps({"label": label}))
     rows, cols = probe_table([tmp_path])
     assert [r.label for r in rows] == ["No pre-training", "Inverse Random", "Behaviour Cloning"]
-    assert [c.title for c in cols] == ["hp", "hv", "hr", "left", "straight", "right"]
+    assert [c.title for c in cols] == ["hp", "hv", "hr", "left", "straight", "right", "all"]
     bc = rows[2].mean_std("pedestrian_hazard.f1")
     assert bc[0] == pytest.approx(0.85) and bc[1] == pytest.approx(np.std([0.9, 0.8], ddof=1))
     md = to_markdown(rows, cols)
@@ -131,15 +131,16 @@ def test_probe_table_from_fixture_runs(tmp_path):
 
 def _encoder_run(tmp_path, objective, frames_data, steps=2):
     """An encoder exported as arl-train does, after a few steps of ``objective``."""
-    from model_helpers import config_of, train_steps
+    from arl.testing.stages import plugin_config
+    from arl.testing.steps import train_steps
 
-    enc = build_plugin("encoders", config_of("encoder", "tiny"))
-    obj = build_plugin("objectives", config_of("objective", objective), enc)
+    enc = build_plugin("encoders", plugin_config("encoder", "tiny"))
+    obj = build_plugin("objectives", plugin_config("objective", objective), enc)
     if obj.trains:
         train_steps(obj, frames_data, steps=steps, batch_size=8)
     run = tmp_path / f"enc_{objective}"
     run.mkdir()
-    save_encoder(obj.encoder, {"name": "tiny", **config_of("encoder", "tiny")}, run)
+    save_encoder(obj.encoder, {"name": "tiny", **plugin_config("encoder", "tiny")}, run)
     (run / "config.yaml").write_text(yaml.safe_dump({"objective": {"name": objective}, "data": {"train": str(frames_data)}}))
     return run / "encoder.pt"
 
@@ -203,7 +204,9 @@ def test_a_label_the_test_set_lacks_is_named(frames_data, tmp_path):
     registry("affordances").register("speed_limit", BinaryAffordance("speed_limit"))
     try:
         ckpt = _encoder_run(tmp_path, "none", frames_data)
-        with pytest.raises(DatasetError, match=r"shard-00000\d.tar: sample 'e00000\d_f\d+' has no label 'affordances.speed_limit' \(affordance 'speed_limit' needs it\)"):
+        with pytest.raises(DatasetError, match=r"shard-00000\d.tar: sample 'e00000\d_f\d+' has no label "
+                                               r"'affordances.speed_limit', which affordance 'speed_limit' "
+                                               r"\(registered in-process\) reads$"):
             run(_probe_cfg(tmp_path / "p", f"encoder_ckpt={ckpt}", f"data.train={frames_data}",
                            f"data.test={frames_data}", "steps=5", "affordances=[speed_limit]"), tmp_path / "p")
     finally:
@@ -237,7 +240,7 @@ def test_arl_probe_finetune_and_report_cli(frames_data, tmp_path):
     proc = run_cli("arl-report", f"runs={tmp_path / 'runs'}", f"out_dir={tmp_path / 'report'}")
     row = next(line for line in proc.stdout.splitlines() if line.startswith("| Behaviour Cloning |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
-    assert len(cells) == 8 and cells[-1] == "2" and "±" in cells[1]
+    assert len(cells) == 9 and cells[-1] == "2" and "±" in cells[1]
     assert {p.name for p in (tmp_path / "report").glob("table.*")} == {"table.md", "table.tex", "table.csv"}
 
 

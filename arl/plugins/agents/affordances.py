@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from arl.config import ConfigError, accepted_parameters, check_keys
-from arl.drive.controller import AffordanceController
+from arl.drive.controller import NEEDED, AffordanceController
+from arl.sim.sensor import CENTRAL
 
 SOURCES = ("ground_truth", "model")
 
@@ -14,7 +15,8 @@ class AffordanceAgent:
     """The paper's PID controller on affordances: predicted, or the ground truth.
 
     ``affordances``: ``ground_truth`` reads info["affordances"] (no camera needed);
-    ``model`` predicts them from the central camera with the arl-probe run ``model_ckpt``.
+    ``model`` predicts them from the central camera with the arl-probe run ``model_ckpt``,
+    which must have probed the four the controller reads (``NEEDED``; more are fine).
     The remaining parameters are the controller's (see AffordanceController)."""
 
     def __init__(self, lateral: dict, longitudinal: dict, affordances: str = "ground_truth",
@@ -29,7 +31,12 @@ class AffordanceAgent:
             from arl.probe.model import AffordanceModel
 
             self.model = AffordanceModel.load(model_ckpt)
-        self.sensors = ["central"] if self.model is not None else []
+            probed = [a.name for a in self.model.affordances]
+            lacking = [n for n in NEEDED if n not in probed]
+            if lacking:
+                raise ConfigError(f"model_ckpt: {model_ckpt} probed {', '.join(probed)}; the controller "
+                                  f"also needs {', '.join(lacking)} (probe with every one of {', '.join(NEEDED)})")
+        self.sensors = [CENTRAL] if self.model is not None else []
         self.controller = AffordanceController(lateral, longitudinal, **controller)
         self.last_affordances: dict | None = None
 
@@ -39,7 +46,7 @@ class AffordanceAgent:
     def affordances(self, obs: dict, info: dict) -> dict:
         if self.model is None:
             return info["affordances"]
-        out = self.model.predict(obs["central"][None], np.asarray(obs["speed"], np.float32).reshape(1),
+        out = self.model.predict(obs[CENTRAL][None], np.asarray(obs["speed"], np.float32).reshape(1),
                                  np.array([obs["command"]]))
         return {k: v[0].item() for k, v in out.items()}
 
