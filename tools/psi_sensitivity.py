@@ -29,7 +29,9 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from arl.plugins.agents.affordances import AffordanceAgent
+from arl.registry import registry
+
+AffordanceAgent = registry("agents").get("affordances")
 
 # (bias in degrees, noise std in degrees per frame); a bias > 0 says the route lies further right
 GRID = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (-5.0, 0.0), (10.0, 0.0), (-10.0, 0.0), (0.0, 1.0),

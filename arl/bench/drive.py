@@ -18,7 +18,7 @@ def model_frames_per_s(encoder: str, frames: int, seed: int = 0) -> float:
     from arl.config import build_plugin
     from arl.drive.episode import make_env
     from arl.drive.routes import route_spec
-    from arl.plugins.agents.end_to_end import PolicyAgent
+    from arl.drive.policy import PolicyAgent
 
     torch.set_num_threads(1)
     enc = build_plugin("encoders", {"name": encoder})
@@ -37,7 +37,8 @@ def full_benchmark_s(workers: int = 2, routes: int = 25) -> dict:
     from omegaconf import OmegaConf
 
     from arl.config import conf_dir
-    from arl.drive.benchmark import TRAFFIC, Condition, run_conditions
+    from arl.drive.benchmark import Condition, run_conditions
+    from arl.sim.scene import TRAFFIC
 
     agent = OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml")
     agent.affordances, agent.model_ckpt = "ground_truth", None

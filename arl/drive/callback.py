@@ -59,7 +59,7 @@ class DrivingEvalCallback(L.Callback):
         from arl.drive.episode import make_env, run_episode
         from arl.drive.results import summarise
         from arl.drive.routes import route_spec
-        from arl.plugins.agents.end_to_end import PolicyAgent
+        from arl.drive.policy import PolicyAgent
 
         t = self.condition
         if self.env is None:

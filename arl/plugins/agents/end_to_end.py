@@ -8,6 +8,7 @@ import numpy as np
 import torch
 
 from arl.config import ConfigError
+from arl.drive.policy import PolicyAgent
 from arl.nn.threads import torch_threads
 
 
@@ -43,31 +44,6 @@ def load_driving_objective(run_dir: str | Path):
                           f"no actions; expected objective=bc (behaviour cloning)")
     objective.load_state_dict(ckpt["state_dict"])
     return objective.eval()
-
-
-class PolicyAgent:
-    """Drives with a live objective that has an ``action_head`` (BC): central camera,
-    speed and command in, (steer, throttle, brake) out. The training callback drives
-    the module being trained with it."""
-
-    sensors = ["central"]
-    last_affordances = None
-
-    def __init__(self, objective):
-        self.objective = objective
-
-    def reset(self) -> None:
-        pass
-
-    @torch.no_grad()
-    def act(self, obs: dict, info: dict) -> np.ndarray:
-        obj = self.objective
-        device = next(obj.parameters()).device
-        image = torch.from_numpy(np.ascontiguousarray(obs["central"])).permute(2, 0, 1)[None].to(device)
-        speed = torch.as_tensor(np.asarray(obs["speed"], np.float32).reshape(1), device=device)
-        command = torch.tensor([int(obs["command"])], device=device)
-        action = obj.action_head(obj.encoder(image, speed, command))[0].float().cpu().numpy()
-        return np.clip(action, [-1, 0, 0], [1, 1, 1]).astype(np.float32)
 
 
 class EndToEndAgent(PolicyAgent):

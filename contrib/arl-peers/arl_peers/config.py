@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import contextlib
 
-from arl.config import ConfigError, accepted_parameters, check_keys
+from arl.api import ConfigError, accepted_parameters, check_keys
 
 from .augment import ColourAugment
 

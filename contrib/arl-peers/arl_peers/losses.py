@@ -12,7 +12,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from arl.nn.losses import WeightedL1
+from arl.api import WeightedL1
 
 
 class SetInfoNCE(nn.Module):

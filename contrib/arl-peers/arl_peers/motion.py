@@ -14,7 +14,7 @@ import math
 
 import torch
 
-from arl.data.format import DatasetError
+from arl.api import DatasetError
 
 POSE_KEY = "labels.pose"
 

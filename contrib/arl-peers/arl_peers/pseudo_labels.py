@@ -14,8 +14,7 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from arl.config import ConfigError, build_plugin
-from arl.registry import PluginError
+from arl.api import ConfigError, PluginError, build_plugin
 
 
 class InverseLabeller(nn.Module):

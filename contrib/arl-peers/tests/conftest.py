@@ -28,5 +28,5 @@ def pose_data(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def no_pose_data(tmp_path_factory) -> Path:
-    """The same frames as written before format version 2: no ``labels``."""
+    """The same frames without ``labels.pose`` (as data of another source may come)."""
     return pose_dataset(tmp_path_factory.mktemp("no_pose_data"), poses=False)

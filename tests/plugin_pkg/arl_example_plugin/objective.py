@@ -2,7 +2,7 @@
 
 from torch import nn
 
-from arl.objectives.module import Objective
+from arl.api import Objective
 
 
 class SpeedPrediction(Objective):

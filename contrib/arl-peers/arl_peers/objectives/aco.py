@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import torch
 
-from arl.config import ConfigError
-from arl.nn.encoder import mlp
-from arl.objectives.module import Objective
+from arl.api import ConfigError, Objective, mlp
 
 from ..config import augment_from, objective_errors
 from ..losses import ACOLoss

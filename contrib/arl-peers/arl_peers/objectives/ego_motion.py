@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from torch import nn
 
-from arl.objectives.module import Objective
+from arl.api import Objective
 
 from ..config import augment_from
 from ..losses import EgoMotionLoss
