@@ -48,21 +48,58 @@ def to_kwargs(section: DictConfig | dict) -> dict[str, Any]:
     return dict(section)
 
 
-def build_plugin(group: str, section: DictConfig | dict, *args, **extra) -> Any:
-    """``registry(group).get(section.name)(*args, **params, **extra)``, checking every key."""
+def build_plugin(group: str, section: DictConfig | dict, *args, where: str | None = None, **extra) -> Any:
+    """``registry(group).get(section.name)(*args, **params, **extra)``, checking every key.
+
+    ``where`` is the config key that holds ``section`` (default: the group's kind, as
+    ``objective``), for the messages."""
+    reg = registry(group)
+    where = where or reg.kind
     params = to_kwargs(section)
     if "name" not in params:
-        raise ConfigError(f"{group} config has no 'name'; installed: {', '.join(registry(group).names())}")
+        raise ConfigError(f"{where}: {_config_named(reg.kind)}has no 'name' saying which {reg.group} plugin it "
+                          f"configures; installed: {', '.join(reg.names())}")
     name = params.pop("name")
-    cls = registry(group).get(name)
+    cls = reg.get(name)
     allowed = accepted_parameters(cls)
     if allowed is not None:
         unknown = sorted(set(params) - allowed)
         if unknown:
-            kind = registry(group).kind
-            raise ConfigError(f"{kind}.{unknown[0]}: not a parameter of {kind} '{name}'; "
+            raise ConfigError(f"{where}.{unknown[0]}: not a parameter of {reg.origin(name)}; "
                               f"parameters: {', '.join(sorted(allowed - set(extra) - {'encoder'}))}")
     return cls(*args, **params, **extra)
+
+
+def _config_named(kind: str) -> str:
+    """'the config objective/foo.yaml of package my_pkg.conf (distribution 'my-pkg') ',
+    when a Hydra app chose it; '' otherwise."""
+    from hydra.core.hydra_config import HydraConfig
+
+    if not HydraConfig.initialized():
+        return ""
+    option = HydraConfig.get().runtime.choices.get(kind)
+    if not option:
+        return ""
+    return f"the config {kind}/{option}.yaml {config_origin(kind, option)} "
+
+
+def config_origin(group_dir: str, option: str) -> str:
+    """Which config folder holds ``<group_dir>/<option>.yaml``: arl's own, or the
+    package (and distribution) of an ``arl.conf`` entry point."""
+    from importlib.resources import files
+
+    if (Path(conf_dir()) / group_dir / f"{option}.yaml").exists():
+        return "of arl"
+    conf = registry("conf")
+    for name in conf.names():
+        entry = conf.entries()[name]
+        try:
+            found = (files(entry.value) / group_dir / f"{option}.yaml").is_file()
+        except (ImportError, TypeError):
+            continue
+        if found:
+            return f"of package {entry.value} (distribution '{entry.distribution}')"
+    return "(not found in arl's configs nor any arl.conf package)"
 
 
 def check_keys(section: DictConfig | dict, allowed, where: str) -> None:

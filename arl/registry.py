@@ -2,7 +2,7 @@
 
 Plugins are found through ``importlib.metadata`` entry points so that built-ins and
 third-party packages take exactly the same path. Nothing is imported until a name is
-asked for: listing the plugins (``arl plugins``) costs no imports of torch models, and
+asked for: listing the plugins (``arl plugins``) reads entry-point metadata only, and
 one broken plugin cannot keep the others from loading.
 """
 
@@ -112,33 +112,13 @@ class Registry:
     def unregister(self, name: str) -> None:
         self._local.pop(name, None)
 
-    def describe(self) -> list[dict[str, str]]:
-        """One row per plugin; a plugin that fails to import is reported, not raised."""
-        rows = []
-        for name in self.names():
-            if name in self._local:
-                rows.append({"name": name, "distribution": "<in-process>",
-                             "description": _summary(self._local[name])})
-                continue
-            entry = self.entries()[name]
-            try:
-                description = _summary(self.get(name))
-            except PluginError as exc:
-                description = f"BROKEN: {exc}"
-            rows.append({"name": name, "distribution": entry.distribution,
-                         "description": description})
-        return rows
-
-
-def _summary(obj: Any) -> str:
-    if isinstance(obj, str):
-        return obj
-    described = getattr(obj, "description", None)
-    if isinstance(described, str) and described:
-        return described
-    doc = getattr(obj, "__doc__", None) or ""
-    first = doc.strip().splitlines()[0] if doc.strip() else ""
-    return first
+    def origin(self, name: str) -> str:
+        """How an error names one plugin: ``sensor 'rear' from distribution 'my-pkg'``."""
+        if name in self._local:
+            return f"{self.kind} '{name}' (registered in-process)"
+        entry = self.entries().get(name)
+        where = f"distribution '{entry.distribution}'" if entry is not None else "no installed distribution"
+        return f"{self.kind} '{name}' from {where}"
 
 
 _REGISTRIES: dict[str, Registry] = {}

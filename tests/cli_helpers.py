@@ -15,3 +15,16 @@ def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None, check:
         raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
     return proc
 
+
+
+def install_for_cli(source: Path, target: Path) -> dict:
+    """``pip install --target`` of a plugin package (no deps, no build isolation); the
+    environment in which console scripts see it, entry points and all."""
+    import shutil
+    import sys
+
+    build = target.parent / f"{Path(source).name}_build"
+    shutil.copytree(source, build)  # builds leave files beside the source
+    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
+                    "--target", str(target), str(build)], check=True)
+    return {"PYTHONPATH": os.pathsep.join([str(target), os.environ.get("PYTHONPATH", "")])}

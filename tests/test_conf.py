@@ -7,7 +7,7 @@ import pytest
 from arl.config import ConfigError, check_keys, conf_dir
 
 from cli_helpers import run_cli
-from stage_helpers import compose_stage
+from arl.testing.stages import compose_stage
 
 OVERRIDE_FILES = sorted(p.stem for p in (Path(conf_dir()) / "experiment").glob("*.yaml"))
 

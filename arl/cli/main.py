@@ -11,17 +11,9 @@ from arl.cli.errors import friendly_errors
 
 
 def _plugins(args) -> None:
-    from arl.registry import GROUPS, registry
+    from arl.cli.plugins import run
 
-    groups = [registry(args.group).group] if args.group else list(GROUPS)
-    for group in groups:
-        print(f"{group}:")
-        rows = registry(group).describe()
-        if not rows:
-            print("  (none installed)")
-        width = max((len(r["name"]) for r in rows), default=0)
-        for r in rows:
-            print(f"  {r['name']:<{width}}  [{r['distribution']}]  {r['description']}")
+    run(args)
 
 
 def _bench(args) -> None:
@@ -129,8 +121,13 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="arl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
-    pl = sub.add_parser("plugins", help="list installed plugins by group")
+    pl = sub.add_parser("plugins", help="list installed plugins by group (importing none of them)",
+                        epilog="arl plugins --test NAME -- -x -k sensor: arguments after -- go to pytest")
     pl.add_argument("group", nargs="?", help="one group, e.g. objectives or arl.encoders")
+    pl.add_argument("--check", action="store_true",
+                    help="import every plugin and check it against its group's contract; exit 1 naming each broken one")
+    pl.add_argument("--test", metavar="NAME",
+                    help="run the plugin test kit (arl.testing) on the plugins of distribution NAME (or plugin NAME)")
     pl.set_defaults(func=_plugins)
 
     bench = sub.add_parser("bench", help="benchmarks; print one JSON object per line")
@@ -210,7 +207,10 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> None:
-    args = parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    cut = argv.index("--") if "--" in argv else len(argv)  # what follows goes to pytest (plugins --test)
+    args = parser().parse_args(argv[:cut])
+    args.pytest_args = argv[cut + 1:]
     with friendly_errors():
         args.func(args)
 

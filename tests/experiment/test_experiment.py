@@ -94,7 +94,7 @@ def test_recipe_sections_are_strict():
     from omegaconf import open_dict
 
     from arl.experiment.run import check_recipe
-    from stage_helpers import compose_stage
+    from arl.testing.stages import compose_stage
 
     cfg = compose_stage("reproduce", "recipe=table3_driving")
     check_recipe(cfg)

@@ -1,69 +1,23 @@
-"""Registry-driven: every registered encoder and objective, trained for a few steps.
-
-A new plugin is tested here by being registered; nothing in this file names one.
-"""
+"""The built-in encoders and objectives beyond the plugin kit's tests (arl/testing runs
+those on every registered one): losses fall, options do what they say, ImageNet weights
+come from the local cache only, parameters are checked."""
 
 import pytest
 import torch
 
 from arl.config import ConfigError, build_plugin
 from arl.data.datamodule import ShardDataModule
-from arl.registry import registry
-
-from model_helpers import config_of, train_steps
-
-ENCODERS = registry("encoders").names()
-OBJECTIVES = registry("objectives").names()
-BIG = {"resnet34"}  # ~3.5 images/s on 2 CPU cores: a-few-steps tests only
+from arl.testing.stages import plugin_config
+from arl.testing.steps import train_steps
 
 
 def make_encoder(name):
-    return build_plugin("encoders", config_of("encoder", name))
-
-
-@pytest.mark.parametrize("name", ENCODERS)
-def test_encoder_interface(name):
-    torch.manual_seed(0)
-    enc = make_encoder(name).eval()
-    img = torch.randint(0, 256, (2, 3, 88, 200), dtype=torch.uint8)
-    z = enc(img, torch.tensor([0.0, 5.0]), torch.tensor([0, 3]))
-    assert z.shape == (2, enc.out_dim) == (2, 512)
-    maps = enc.feature_maps(img)
-    assert len(maps) >= 2 and all(m.dim() == 4 and m.shape[0] == 2 for m in maps.values())
-    assert enc.image_features(img).shape == (2, enc.image_dim)
-    assert enc.stage_channels() == {k: m.shape[1] for k, m in maps.items()}
-    # the measurements matter: same image, other speed or command, other z
-    assert not torch.allclose(z[0], enc(img[:1], torch.tensor([5.0]), torch.tensor([0]))[0])
-    assert not torch.allclose(enc(img[:1], torch.tensor([0.0]), torch.tensor([2]))[0], z[0])
-
-
-@pytest.mark.parametrize("encoder", [pytest.param(e, marks=pytest.mark.slow) if e in BIG else e for e in ENCODERS])
-@pytest.mark.parametrize("objective", OBJECTIVES)
-def test_objective_trains_encoder(objective, encoder, frames_data, tmp_path, monkeypatch):
-    torch.manual_seed(0)
-    cfg = config_of("objective", objective)
-    cls = registry("objectives").get(objective)
-    enc = make_encoder(encoder)
-    if objective == "imagenet":
-        _standin_cache(tmp_path, monkeypatch)
-        if not hasattr(enc, "load_imagenet"):
-            with pytest.raises(ValueError, match="has no ImageNet weights"):
-                build_plugin("objectives", cfg, enc)
-            return
-    obj = build_plugin("objectives", cfg, enc)
-    if not cls.trains:
-        assert len(list(obj.encoder.state_dict())) > 0
-        return
-    losses, changed = train_steps(obj, frames_data, steps=2 if encoder in BIG else 3,
-                             batch_size=2 if encoder in BIG else 8)
-    assert len(losses) >= 2
-    trunk = [k for k in changed if not k.startswith(("speed_mlp", "command_mlp", "join"))]
-    assert trunk, "the image trunk received no gradient"
+    return build_plugin("encoders", plugin_config("encoder", name))
 
 
 def test_bc_lowers_its_loss(frames_data):
     torch.manual_seed(0)
-    obj = build_plugin("objectives", {**config_of("objective", "bc"), "lr": 1e-3}, make_encoder("tiny"))
+    obj = build_plugin("objectives", {**plugin_config("objective", "bc"), "lr": 1e-3}, make_encoder("tiny"))
     losses, _ = train_steps(obj, frames_data, steps=20, batch_size=16)
     assert sum(losses[-5:]) / 5 < sum(losses[:5]) / 5
 
@@ -71,7 +25,7 @@ def test_bc_lowers_its_loss(frames_data):
 @pytest.mark.parametrize("stop", [True, False])
 def test_forward_target_gradient_is_a_choice(frames_data, stop):
     torch.manual_seed(0)
-    cfg = {**config_of("objective", "forward"), "forward_weight": 1.0, "stop_target_grad": stop}
+    cfg = {**plugin_config("objective", "forward"), "forward_weight": 1.0, "stop_target_grad": stop}
     obj = build_plugin("objectives", cfg, make_encoder("tiny"))
     obj.log = lambda *a, **k: None
     dm = ShardDataModule(str(frames_data), batch_size=4, num_workers=0, pairs=True)
@@ -86,7 +40,8 @@ def test_forward_target_gradient_is_a_choice(frames_data, stop):
 
 
 def test_unknown_objective_parameter_is_an_error():
-    with pytest.raises(ConfigError, match=r"objective.speed_wieght: not a parameter of objective 'bc'; parameters: .*speed_weight"):
+    with pytest.raises(ConfigError, match=r"objective.speed_wieght: not a parameter of objective 'bc' from distribution 'arl'; "
+                                        r"parameters: .*speed_weight"):
         build_plugin("objectives", {"name": "bc", "speed_wieght": 0.1}, make_encoder("tiny"))
 
 

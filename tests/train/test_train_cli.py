@@ -1,10 +1,7 @@
 """arl-train as users run it: outputs, strict configs, resume, sweeps, DDP, plugins."""
 
 import csv
-import os
-import shutil
-import subprocess
-import sys
+import re
 from pathlib import Path
 
 import pytest
@@ -13,7 +10,7 @@ import yaml
 
 from arl.config import build_plugin
 
-from cli_helpers import run_cli
+from cli_helpers import install_for_cli, run_cli
 
 pytestmark = pytest.mark.cli  # every test here runs console scripts
 
@@ -78,7 +75,9 @@ def test_unknown_objective_lists_installed(frames_data, tmp_path):
     for name in ("bc", "inverse", "forward", "stdim", "none", "imagenet"):
         assert name in proc.stderr
     proc = train(tmp_path / "run", frames_data, "objective.name=bcc", check=False)
-    assert "error: unknown objective 'bcc'; installed: bc, forward, imagenet, inverse, none, stdim" in proc.stderr
+    # every installed one, arl's own among them (arl-peers' too where it is installed)
+    assert re.search(r"error: unknown objective 'bcc'; installed: (\w+, )*bc, (\w+, )*forward, imagenet, inverse, "
+                     r"none, stdim", proc.stderr)
 
 
 def test_missing_data_folder_is_one_line(tmp_path):
@@ -142,11 +141,7 @@ def test_ddp_on_two_cpu_processes(frames_data, tmp_path):
 
 def test_third_party_plugin_package(frames_data, tmp_path):
     """The plugin in tests/plugin_pkg trains through arl-train with no change to arl/."""
-    target, source = tmp_path / "site", tmp_path / "plugin_pkg"
-    shutil.copytree(Path(__file__).parents[1] / "plugin_pkg", source)  # builds leave files beside the source
-    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-                    "--target", str(target), str(source)], check=True)
-    env = {"PYTHONPATH": os.pathsep.join([str(target), os.environ.get("PYTHONPATH", "")])}
+    env = install_for_cli(Path(__file__).parents[1] / "plugin_pkg", tmp_path / "site")
     listing = run_cli("arl", "plugins", "objectives", env=env).stdout
     assert "speed_prediction" in listing and "arl-example-plugin" in listing
     out = tmp_path / "run"

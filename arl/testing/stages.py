@@ -1,4 +1,5 @@
-"""Stage configs composed in-process from conf/, as the console scripts compose them."""
+"""Stage configs composed in-process, as the console scripts compose them (arl.conf
+entry points included: Hydra's search path plugin adds them)."""
 
 from __future__ import annotations
 
@@ -29,3 +30,22 @@ def stage_config(stage: str, run_dir: Path, *overrides: str) -> DictConfig:
     with open_dict(cfg):
         del cfg["hydra"]
     return cfg
+
+
+#: the stage config whose defaults hold each plugin config group
+STAGE_OF = {"objective": "train", "encoder": "train", "agent": "drive"}
+
+
+def plugin_config(kind: str, name: str, *overrides: str) -> dict:
+    """The ``<kind>`` section of its stage's config with ``<kind>=<name>``, resolved: the
+    plugin's own yaml, wherever it ships (``overrides``: more of the stage's, such as
+    ``model_ckpt=RUN`` for an agent)."""
+    from hydra.errors import MissingConfigException
+    from omegaconf import OmegaConf
+
+    try:
+        cfg = compose_stage(STAGE_OF[kind], f"{kind}={name}", *overrides)
+    except MissingConfigException:
+        raise AssertionError(f"{kind} '{name}' ships no config {kind}/{name}.yaml in arl's configs or an "
+                             f"arl.conf package, so `{kind}={name}` fails in every stage") from None
+    return OmegaConf.to_container(cfg[kind], resolve=True)
