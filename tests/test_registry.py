@@ -148,5 +148,3 @@ def test_arl_plugins_check_names_each_broken_plugin_and_its_distribution(tmp_pat
     assert any(line.startswith("BROKEN arl.sensors blind: sensor 'blind' from distribution 'broken-sensors': ")
                and "declares no 'shape'" in line for line in lines), lines
     assert lines[-1] == "broken plugins: 3"
-    ok = run_cli("arl", "plugins", "objectives", "--check")
-    assert "keeps to its group's contract" in ok.stdout

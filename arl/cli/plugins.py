@@ -48,10 +48,9 @@ def _source_file(module: str) -> Path | None:
         return None
     if spec is None:
         return None
-    bases = list(spec.submodule_search_locations or []) if rest else []
     if not rest:
         return Path(spec.origin) if spec.origin and spec.origin.endswith(".py") else None
-    for base in bases:
+    for base in spec.submodule_search_locations or []:
         p = Path(base, *rest)
         for candidate in (p.with_suffix(".py"), p / "__init__.py"):
             if candidate.is_file():
