@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import warnings
 
+from arl.bench.cli import add_parser as add_bench_parser
 from arl.cli.errors import friendly_errors
 
 
@@ -14,29 +14,6 @@ def _plugins(args) -> None:
     from arl.cli.plugins import run
 
     run(args)
-
-
-def _bench(args) -> None:
-    if args.what == "loader":
-        from arl.bench.loader import run
-        rows = run(args.data, repeats=args.repeats)
-    elif args.what == "train":
-        from arl.bench.train import run
-        rows = run(encoders=tuple(args.encoders), steps=args.steps, repeats=args.repeats)
-    elif args.what == "drive":
-        from arl.bench.drive import run
-        rows = run(repeats=args.repeats, full=not args.quick)
-    elif args.what == "probe":
-        from arl.bench.probe import run
-        rows = run(repeats=args.repeats)
-    elif args.what == "sim":
-        from arl.bench.sim import run
-        rows = run(repeats=args.repeats)
-    else:
-        from arl.bench.collect import run
-        rows = run(repeats=args.repeats)
-    for row in rows:
-        print(json.dumps(row), flush=True)
 
 
 def _data_synth(args) -> None:
@@ -130,14 +107,7 @@ def parser() -> argparse.ArgumentParser:
                     help="run the plugin test kit (arl.testing) on the plugins of distribution NAME (or plugin NAME)")
     pl.set_defaults(func=_plugins)
 
-    bench = sub.add_parser("bench", help="benchmarks; print one JSON object per line")
-    bench.add_argument("what", choices=["loader", "train", "sim", "collect", "probe", "drive"])
-    bench.add_argument("--quick", action="store_true", help="drive: skip the full 300-episode benchmark")
-    bench.add_argument("--data", help="loader: a dataset folder (default: synthetic shards)")
-    bench.add_argument("--encoders", nargs="+", default=["tiny", "resnet34"])
-    bench.add_argument("--steps", type=int, default=30)
-    bench.add_argument("--repeats", type=int, default=5)
-    bench.set_defaults(func=_bench)
+    add_bench_parser(sub)
 
     att = sub.add_parser("attention", help="attention maps of encoders on dataset frames (the paper's Fig. 4)")
     att.add_argument("--encoders", nargs="+", required=True, help="RUN/encoder.pt files of arl-train")
@@ -209,8 +179,11 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> None:
     argv = sys.argv[1:] if argv is None else list(argv)
     cut = argv.index("--") if "--" in argv else len(argv)  # what follows goes to pytest (plugins --test)
-    args = parser().parse_args(argv[:cut])
+    p = parser()
+    args = p.parse_args(argv[:cut])
     args.pytest_args = argv[cut + 1:]
+    if cut < len(argv) and not getattr(args, "test", None):
+        p.error("arguments after -- are pytest's, for arl plugins --test NAME only")
     with friendly_errors():
         args.func(args)
 
