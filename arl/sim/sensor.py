@@ -105,11 +105,13 @@ def sensor_spec(name: str, params: dict | None = None, where: str = "sensor_para
 
 def check_image(spec: SensorSpec, image: np.ndarray) -> None:
     """A rendered image against its sensor's declaration."""
-    if image.shape != spec.shape or image.dtype != np.dtype(spec.dtype):
+    if not isinstance(image, np.ndarray) or image.shape != spec.shape or image.dtype != np.dtype(spec.dtype):
         from arl.registry import PluginError, registry
 
-        raise PluginError(f"{registry('sensors').origin(spec.name)}: rendered a {image.dtype} image of shape "
-                          f"{tuple(image.shape)}, but declares {spec.dtype} {spec.shape}")
+        what = (f"a {image.dtype} image of shape {tuple(image.shape)}" if isinstance(image, np.ndarray)
+                else f"{type(image).__name__}, not a numpy image")
+        raise PluginError(f"{registry('sensors').origin(spec.name)}: rendered {what}, but declares "
+                          f"{spec.dtype} {spec.shape}")
 
 
 def require_central(names, key: str) -> None:

@@ -55,6 +55,7 @@ def test_docs_example_is_listed_and_passes_the_check(docs_package):
     run_cli("arl", "plugins", "--check", env=docs_package)
 
 
+@pytest.mark.slow
 def test_kit_on_docs_example(docs_package):
     proc = run_cli("arl", "plugins", "--test", EXAMPLE, "--", "-q", env=docs_package)
     assert " passed" in proc.stdout and "failed" not in proc.stdout
