@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+from dataclasses import replace
 from pathlib import Path
 
 import lightning as L
 import torch
 
-from .format import CAMERAS, DatasetError, read_manifest
+from arl.sim.sensor import CENTRAL
+
+from .format import DatasetError, read_manifest
 from .jpeg import check_decode, decode_batch
 from .pipeline import ShardStream, StreamSpec, shard_urls
+from .sensors import stream_sensors
 
 #: loader workers that ``num_workers: auto`` starts per GPU, at most (at an estimated 2,000 images/s
 #: each, 12 decode more than a GPU trains on); each rank's main process keeps a core
@@ -101,21 +105,22 @@ def auto_workers(on_gpu: bool, ranks: int = 1) -> int:
 class ShardDataModule(L.LightningDataModule):
     """Frames (``pairs=False``) or within-episode (t, t+k) pairs from a dataset folder.
 
+    ``cameras``: any sensors the dataset holds, of one image shape; each view takes its
+    sensor's yaw from what the dataset was collected with (arl.data.sensors).
     ``num_workers`` and ``pin_memory`` take ``auto``, decided when training starts by
     whether the batches go to a GPU (``auto_workers``; memory pinned on a GPU).
     """
 
     def __init__(self, train: str, batch_size: int = 120,
                  num_workers: int | str = 0, pairs: bool = False, offset: int = 5,
-                 cameras: tuple[str, ...] | list[str] = ("central",), shuffle_buffer: int = 1000,
+                 cameras: tuple[str, ...] | list[str] = (CENTRAL,), shuffle_buffer: int = 1000,
                  on_error: str = "raise", seed: int = 0, pin_memory: bool | str = "auto",
                  decode: str = "workers"):
         super().__init__()
         if not train:
             raise DatasetError("data.train is not set: give the dataset folder, e.g. data.train=DATA")
-        for cam in cameras:
-            if cam not in CAMERAS:
-                raise DatasetError(f"data.cameras: unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
+        if not cameras:
+            raise DatasetError("data.cameras is empty: name the sensors to train on, e.g. [central]")
         if offset < 1:
             raise DatasetError(f"data.offset must be >= 1, not {offset}")
         if num_workers != "auto" and (isinstance(num_workers, bool) or not isinstance(num_workers, int)
@@ -155,9 +160,10 @@ class ShardDataModule(L.LightningDataModule):
     def stream(self, folder: str, shuffle: bool, drop_last: bool = True) -> ShardStream:
         manifest = read_manifest(folder)
         urls, shards = shard_urls(Path(folder), manifest)
+        spec = replace(self.spec, sensors=stream_sensors(folder, manifest, self.spec.cameras))
         rank, world = self._rank()
         slots = world * max(1, self.num_workers)
-        stream = ShardStream(urls, shards, self.spec, batch_size=self.batch_size, rank=rank,
+        stream = ShardStream(urls, shards, spec, batch_size=self.batch_size, rank=rank,
                              world_size=world, num_workers=self.num_workers, seed=self.seed,
                              shuffle=shuffle, drop_last=drop_last)
         if stream.epoch_batches() == 0:

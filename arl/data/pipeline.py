@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import random
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
@@ -24,11 +24,10 @@ import torch
 import webdataset as wds
 
 from . import jpeg, tar
-from .format import COMMANDS, IMAGE_SIZE, DatasetError, shard_error
+from .format import COMMANDS, DatasetError, shard_error
 from .parts import Part, plan
 from .values import read_meta
 
-CAMERA_YAW_DEG = {"central": 0.0, "left": -30.0, "right": 30.0}
 _COMMAND_INDEX = {c: i for i, c in enumerate(COMMANDS)}
 # shards a loader worker holds open at once: memory-mapped, so they cost the index of
 # their samples (a few hundred bytes a frame) and address space, not their size in memory
@@ -43,7 +42,10 @@ def steer_correction(speed_ms: float, yaw_deg: float = 30.0) -> float:
 
 @dataclass
 class StreamSpec:
-    """What one training stream yields: frames or (t, t+k) pairs, from which cameras."""
+    """What one training stream yields: frames or (t, t+k) pairs, from which cameras.
+
+    ``sensors``: their specs as the dataset was collected (arl.data.sensors.stream_sensors);
+    left empty, the installed plugins' at their default parameters."""
 
     pairs: bool = False
     offset: int = 5
@@ -51,6 +53,13 @@ class StreamSpec:
     shuffle_buffer: int = 1000
     on_error: str = "raise"  # or "skip": bad samples are counted and left out
     decode: str = "workers"  # or "device": images stay JPEG bytes (arl.data.jpeg)
+    sensors: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not self.sensors:
+            from arl.sim.sensor import sensor_spec
+
+            self.sensors = {cam: sensor_spec(cam) for cam in self.cameras}
 
 
 class ErrorCounter:
@@ -67,10 +76,11 @@ class ErrorCounter:
         warnings.warn(f"skipped: {message}", stacklevel=2)
 
 
-def decode_frame(raw: dict, cameras: tuple[str, ...], errors, keep_jpeg: bool = False) -> dict | None:
+def decode_frame(raw: dict, sensors: dict, errors, keep_jpeg: bool = False) -> dict | None:
     """A decoded frame: uint8 HWC images per camera (with ``keep_jpeg``, their checked
-    JPEG bytes) plus the meta fields training needs; None (and a call of ``errors``) for a
-    sample that breaks the contract's keys or values."""
+    JPEG bytes; ``sensors``: name -> its SensorSpec, whose shape each image must have)
+    plus the meta fields training needs; None (and a call of ``errors``) for a sample
+    that breaks the contract's keys or values."""
     where = f"{raw.get('__url__', '?')}: sample '{raw.get('__key__', '?')}'"
     if "meta.json" not in raw:
         errors(f"{where} has no 'meta.json'")
@@ -81,7 +91,7 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors, keep_jpeg: bool = 
         errors(str(exc))
         return None
     images = {}
-    for cam in cameras:
+    for cam, spec in sensors.items():
         member = f"{cam}.jpg"
         if member not in raw:
             errors(f"{where} has no '{member}' (data.cameras asks for it)")
@@ -95,8 +105,8 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors, keep_jpeg: bool = 
         except ValueError as exc:
             errors(f"{where}: '{member}' is not a readable JPEG ({exc})")
             return None
-        if shape != (*IMAGE_SIZE, 3):
-            errors(f"{where}: '{member}' is {shape[:2]} pixels, not {IMAGE_SIZE}")
+        if shape != spec.shape:
+            errors(f"{where}: '{member}' has shape {shape}, not the {spec.shape} of sensor '{cam}'")
             return None
         images[cam] = img
     a = meta["action"]
@@ -107,13 +117,14 @@ def decode_frame(raw: dict, cameras: tuple[str, ...], errors, keep_jpeg: bool = 
             "affordances": meta["affordances"], "meta": meta}
 
 
-def view(fr: dict, cam: str) -> dict:
-    """The frame as seen from ``cam``. A camera yawed right (yaw > 0) sees the route point
-    ahead, and the lane direction, further left: the angles the car sees (> 0 to the
-    right, arl.sim.scene) drop by its yaw, and the steering gets the original's
-    correction back towards the route, with the same sign."""
+def view(fr: dict, cam: str, yaw: float | None) -> dict:
+    """The frame as seen from ``cam``, turned ``yaw`` degrees from the heading (its
+    sensor's ``yaw_deg``; None for a sensor that keeps the car's action and angles). A
+    camera yawed right (yaw > 0) sees the route point ahead, and the lane direction,
+    further left: the angles the car sees (> 0 to the right, arl.sim.scene) drop by its
+    yaw, and the steering gets the original's correction back towards the route, with
+    the same sign."""
     steer, throttle, brake = fr["action"]
-    yaw = CAMERA_YAW_DEG[cam]
     psi = float(fr["affordances"]["relative_angle"])
     meta = fr["meta"]
     if yaw:
@@ -124,7 +135,7 @@ def view(fr: dict, cam: str) -> dict:
         lane_angle = meta["labels"].get("lane_angle")
         if lane_angle is not None:
             meta["labels"] = {**meta["labels"], "lane_angle": lane_angle - shift}
-    return {"key": fr["key"], "url": fr["url"], "image": fr["images"][cam], "speed": fr["speed"],
+    return {"key": fr["key"], "url": fr["url"], "camera": cam, "image": fr["images"][cam], "speed": fr["speed"],
             "command": fr["command"], "action": (steer, throttle, brake), "relative_angle": psi, "meta": meta}
 
 
@@ -241,12 +252,12 @@ class ShardStream(torch.utils.data.IterableDataset):
         except tar.TarFormatError as exc:
             errors(str(shard_error(index.url, exc)))
             return None
-        return decode_frame(raw, self.spec.cameras, errors, self.spec.decode == "device")
+        return decode_frame(raw, self.spec.sensors, errors, self.spec.decode == "device")
 
     def _frame_steps(self, index: tar.Index, frames: list[int]) -> Iterator[list]:
         for i in frames:
             fr = self._frame(index, i)
-            yield [] if fr is None else [view(fr, cam) for cam in self.spec.cameras]
+            yield [] if fr is None else [view(fr, cam, spec.yaw_deg) for cam, spec in self.spec.sensors.items()]
 
     def _pair_steps(self, index: tar.Index, chain: list[int], stop: int) -> Iterator[list]:
         """Pairs along a piece of a chain (which ends before sample ``stop``). Where the
@@ -281,7 +292,7 @@ class ShardStream(torch.utils.data.IterableDataset):
     def _pairs(self, a: dict | None, b: dict | None) -> list:
         if a is None or b is None or a["episode"] != b["episode"] or b["frame"] - a["frame"] != self.spec.offset:
             return []
-        return [(view(a, cam), view(b, cam)) for cam in self.spec.cameras]
+        return [(view(a, cam, spec.yaw_deg), view(b, cam, spec.yaw_deg)) for cam, spec in self.spec.sensors.items()]
 
 
 def _ignore(message: str) -> None:
@@ -296,7 +307,7 @@ def collate_views(views: list[dict]) -> dict[str, torch.Tensor]:
     else:
         pixels = {"image": torch.from_numpy(np.stack([v["image"] for v in views])).permute(0, 3, 1, 2)}
     return {**pixels, "key": [v["key"] for v in views], "meta": [v["meta"] for v in views],
-            "url": [v["url"] for v in views],
+            "url": [v["url"] for v in views], "camera": [v["camera"] for v in views],
             "speed": torch.tensor([v["speed"] for v in views], dtype=torch.float32),
             "command": torch.tensor([v["command"] for v in views], dtype=torch.long),
             "action": torch.tensor([v["action"] for v in views], dtype=torch.float32),

@@ -21,7 +21,7 @@ from PIL import Image
 from arl.atomic import atomic_path, write_bytes
 
 from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, FORMAT_NAME, FORMAT_VERSION,
-                     IMAGE_SIZE, DatasetError, sample_key)
+                     DatasetError, sample_key)
 from .values import is_index, write_problem
 
 
@@ -79,13 +79,15 @@ def _frame_name(meta: dict, key_prefix: str) -> str:
     return f"frame {meta.get('frame', '?')!r} of episode {meta.get('episode', '?')!r}"
 
 
-def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "") -> dict:
+def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "",
+                 shapes: dict[str, tuple] | None = None) -> dict:
     """Write one shard of whole episodes; returns its manifest entry.
 
     Each frame is ``{"images": {"central": HxWx3 uint8, ...}, "meta": {...}}`` (or
-    ``"jpegs"`` with bytes already encoded). The tar is written under a temporary name
-    and renamed only once complete and synced. A frame whose meta.json breaks the rules
-    the readers hold it to (``arl.data.values``, NaN included) is refused, naming it.
+    ``"jpegs"`` with bytes already encoded); ``shapes`` (sensor -> (H, W, 3)) is what
+    the images must be. The tar is written under a temporary name and renamed only once
+    complete and synced. A frame whose meta.json breaks the rules the readers hold it to
+    (``arl.data.values``, NaN included) is refused, naming it.
     """
     path = Path(path)
     stats = LabelStats()
@@ -102,8 +104,9 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
                     key = sample_key(meta["episode"], meta["frame"], key_prefix)
                     jpegs = fr.get("jpegs") or {}
                     for cam, img in sorted(fr.get("images", {}).items()):
-                        if img.shape[:2] != IMAGE_SIZE:
-                            raise DatasetError(f"{path}: {key}.{cam}.jpg has shape {img.shape[:2]}, not {IMAGE_SIZE}")
+                        want = None if shapes is None else tuple(shapes.get(cam, ()))
+                        if want is not None and img.shape != want:
+                            raise DatasetError(f"{path}: {key}.{cam}.jpg has shape {img.shape}, not {want}")
                         jpegs = {**jpegs, cam: encode_jpeg(img)}
                     for cam, data in sorted(jpegs.items()):
                         _add(tar, f"{key}.{cam}.jpg", data)
@@ -115,8 +118,11 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
 
 
 def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: list[str],
-                   config: dict, episodes: int) -> dict:
-    """The manifest, written last: a folder without one is, by definition, unfinished."""
+                   config: dict, episodes: int, sensor_specs: dict | None = None) -> dict:
+    """The manifest, written last: a folder without one is, by definition, unfinished.
+
+    ``sensor_specs``: what each sensor was collected as (``SensorSpec`` or its JSON),
+    which training reads (arl.data.sensors)."""
     stats = LabelStats()
     for shard in shards:
         lab = shard["labels"]
@@ -130,6 +136,8 @@ def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: lis
         "format": FORMAT_NAME, "version": FORMAT_VERSION,
         "frames": frames, "episodes": episodes, "hours": frames / fps / 3600.0, "fps": fps,
         "sensors": sensors, "config": config,
+        "sensor_specs": {name: spec if isinstance(spec, dict) else spec.to_json()
+                         for name, spec in (sensor_specs or {}).items()},
         "shards": [{k: s[k] for k in ("name", "frames", "episodes", "sha256")} for s in shards],
         "labels": stats.to_json(),
     }

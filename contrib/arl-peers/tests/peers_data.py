@@ -1,10 +1,10 @@
-"""Synthetic datasets whose poses the tests control: a straight lane, or none at all.
+"""Synthetic datasets whose poses the motion tests can check by hand.
 
-arl's synthetic episodes (arl.data.synthetic) carry a ``labels.pose`` of their own. These
-either drop the pose (arl's writer refuses a sample without ``labels``, so this stands for
-data that lacks the label), or replace it with one consistent with each frame's heading and speed: the lane runs along +x,
-the car's yaw is ``-relative_angle`` (psi > 0 when the nose points right of the lane, i.e. a
-clockwise, negative yaw) and its position integrates the speed at the dataset's fps.
+arl's synthetic episodes (arl.data.synthetic) carry a ``labels.pose`` of their own;
+these replace it with one that follows each frame's heading and speed in the simplest
+way: the lane runs along +x, the car's yaw is ``-relative_angle`` (psi > 0 when the nose
+points right of the lane, i.e. a clockwise, negative yaw) and its position integrates
+the speed at the dataset's fps. ``poses=False`` leaves the pose out.
 """
 
 from __future__ import annotations
@@ -24,13 +24,13 @@ def add_poses(frames: list[dict], x: float = 0.0, y: float = 0.0) -> None:
     for fr in frames:
         meta = fr["meta"]
         yaw = -float(meta["affordances"]["relative_angle"])
-        meta["labels"] = {"pose": {"x": round(x, 4), "y": round(y, 4), "yaw": round(yaw, 5)}}
+        meta["labels"]["pose"] = {"x": round(x, 4), "y": round(y, 4), "yaw": round(yaw, 5)}
         x += meta["speed"] * math.cos(yaw) / FPS
         y += meta["speed"] * math.sin(yaw) / FPS
 
 
 def pose_dataset(out: Path, episodes: int = 3, frames: int = 30, seed: int = 0, poses: bool = True) -> Path:
-    """One episode per shard, central camera; ``poses=False`` writes samples without a pose."""
+    """One episode per shard, central camera; ``poses=False``: samples without ``labels.pose``."""
     out.mkdir(parents=True, exist_ok=True)
     shards = []
     for e in range(episodes):
