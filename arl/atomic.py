@@ -24,6 +24,20 @@ def temporary_of(path: Path) -> Path:
     return path.with_name(f".{path.name}.tmp")
 
 
+def _sync_folder(folder: Path) -> None:
+    """Makes the rename itself durable (a power cut after it keeps the new name)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return  # a folder that cannot be opened for reading: the rename stands, unsynced
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass  # some file systems cannot sync a folder; the rename stands all the same
+    finally:
+        os.close(fd)
+
+
 def _discard(tmp: Path) -> None:
     try:
         tmp.unlink(missing_ok=True)
@@ -43,6 +57,7 @@ def atomic_path(path: str | Path, what: str = "", error: type[Exception] = Write
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
+        _sync_folder(path.parent)
     except OSError as exc:
         _discard(tmp)
         raise error(f"{path}: cannot write{' ' + what if what else ''} ({exc.strerror or exc})") from None
@@ -57,10 +72,35 @@ def write_bytes(path: str | Path, data: bytes, **kw) -> None:
 
 
 def save_torch(obj, path: str | Path, **kw) -> None:
+    """``torch.save`` through a Python file, whose failed writes are ``OSError``s (ENOSPC,
+    EIO): given a path, torch writes in C++ and reports them as a bare RuntimeError."""
     import torch
 
-    with atomic_path(path, **kw) as tmp:
-        torch.save(obj, tmp)
+    with atomic_path(path, **kw) as tmp, open(tmp, "wb") as fh:
+        try:
+            torch.save(obj, fh)
+        except RuntimeError as exc:
+            cause = exc.__context__
+            while cause is not None and not isinstance(cause, OSError):
+                cause = cause.__context__
+            if cause is None:
+                raise
+            raise cause from None
+
+
+def check_writable(folder: str | Path, what: str = "files") -> None:
+    """Creates ``folder`` if need be and writes (then removes) a file in it, so that a
+    stage that will write there later fails now, with one line, not after hours of work."""
+    import tempfile
+
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(dir=folder, prefix=".write-test-")
+        os.close(fd)
+        os.unlink(name)
+    except OSError as exc:
+        raise WriteError(f"{folder}: cannot write {what} there ({exc.strerror or exc})") from None
 
 
 def copy_file(src: str | Path, dst: str | Path, **kw) -> None:

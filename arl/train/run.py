@@ -8,13 +8,18 @@ it), ``checkpoints/last.ckpt`` and ``config.yaml`` (the composed config).
 from __future__ import annotations
 
 import logging
+import signal
+import sys
 from pathlib import Path
+from typing import NoReturn
 
 import lightning as L
+from lightning.pytorch.utilities.exceptions import SIGTERMException
 from omegaconf import DictConfig, OmegaConf
 
 from arl.config import accepted_parameters, build_plugin, check_keys, to_kwargs
 from arl.data.datamodule import ShardDataModule
+from arl.train.checkpoints import check_checkpoint_folder, last_checkpoint
 from arl.train.export import save_encoder
 from arl.train.logs import one_log_stream
 from arl.train.trainer import build_trainer, resume_checkpoint
@@ -53,13 +58,29 @@ def _train(cfg: DictConfig, run_dir: Path) -> dict:
     data = ShardDataModule(**to_kwargs(cfg.data), pairs=objective.needs_pairs, seed=cfg.seed)
     trainer = build_trainer(cfg, run_dir)
     ckpt = resume_checkpoint(cfg, run_dir)
+    check_checkpoint_folder(run_dir)
     if ckpt:
         log.info("resuming from %s", ckpt)
-    trainer.fit(objective, datamodule=data, ckpt_path=ckpt, weights_only=True)
+    try:
+        trainer.fit(objective, datamodule=data, ckpt_path=ckpt, weights_only=True)
+    except SIGTERMException:
+        _stopped(trainer, run_dir)
     # last.ckpt is the state at the end of the run, not at the last periodic save
-    trainer.save_checkpoint(run_dir / "checkpoints" / "last.ckpt", weights_only=False)
+    trainer.save_checkpoint(last_checkpoint(run_dir), weights_only=False)
     result = {"steps": trainer.global_step}
     if trainer.is_global_zero:
         result["encoder"] = str(save_encoder(objective.encoder, cfg.encoder, run_dir))
         log.info("wrote %s after %d steps", result["encoder"], trainer.global_step)
     return result
+
+
+def _stopped(trainer: L.Trainer, run_dir: Path) -> NoReturn:
+    """A SIGTERM stopped training: one line saying what was kept, and the exit status of
+    a process killed by SIGTERM, since the run has not finished."""
+    step = trainer.global_step
+    if any(getattr(cb, "saved_step", None) == step for cb in trainer.checkpoint_callbacks):
+        kept = f"{last_checkpoint(run_dir)} holds it: the same command resumes from there"
+    else:
+        kept = "the same command resumes from the last checkpoint saved before it, if any"
+    print(f"stopped: SIGTERM at step {step}; {kept}", file=sys.stderr)
+    raise SystemExit(128 + signal.SIGTERM)

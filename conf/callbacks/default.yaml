@@ -1,9 +1,9 @@
+# checkpoints/last.ckpt of the run folder, the one a rerun resumes from: saved every N
+# steps, every M minutes and on SIGTERM (null turns a trigger off); arl/train/checkpoints.py
 checkpoint:
-  _target_: lightning.pytorch.callbacks.ModelCheckpoint
-  dirpath: ${hydra:runtime.output_dir}/checkpoints
-  save_last: true
-  save_top_k: 0
+  _target_: arl.train.checkpoints.LastCheckpoint
   every_n_train_steps: 1000
+  every_n_minutes: 10
 progress:
   _target_: lightning.pytorch.callbacks.TQDMProgressBar
   refresh_rate: 10
