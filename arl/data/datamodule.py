@@ -11,6 +11,21 @@ from .format import CAMERAS, DatasetError, read_manifest
 from .pipeline import ShardStream, StreamSpec, shard_urls
 
 
+def outlive_first_sigterm(worker_id: int) -> None:
+    """A loader worker's first SIGTERM is left to the trainer. A pre-empted job gets one
+    in every process (SLURM, a terminal's process group); workers dying of it would end
+    training with a traceback in mid-step, before the trainer could save where it got
+    to. The trainer saves, stops and ends its workers itself; a second SIGTERM (the
+    parent ending a worker that does not stop) ends the worker at once."""
+    import os
+    import signal
+
+    def handler(signum, frame):
+        signal.signal(signal.SIGTERM, lambda *_: os._exit(128 + signal.SIGTERM))
+
+    signal.signal(signal.SIGTERM, handler)
+
+
 class EpochLoader:
     """A DataLoader with a known length, stopped after exactly that many batches.
 
@@ -44,7 +59,7 @@ class EpochLoader:
         loader = torch.utils.data.DataLoader(
             self.stream, batch_size=None, num_workers=self.num_workers,
             pin_memory=self.pin_memory, prefetch_factor=4 if self.num_workers else None,
-            persistent_workers=False)
+            persistent_workers=False, worker_init_fn=outlive_first_sigterm if self.num_workers else None)
         for i, batch in enumerate(loader):
             if i >= self.length:
                 break

@@ -1,5 +1,6 @@
-"""A callback that sends its own process SIGTERM at a given step: a pre-emption that
-lands mid-training at a known point (a test module, imported by Hydra from PYTHONPATH)."""
+"""A callback that sends SIGTERM at a given step: a pre-emption that lands mid-training at
+a known point (a test module, imported by Hydra from PYTHONPATH). ``group``: to the whole
+process group, loader workers included, as SLURM and terminals send it."""
 
 import os
 import signal
@@ -8,9 +9,12 @@ import lightning as L
 
 
 class SigtermAt(L.Callback):
-    def __init__(self, step: int):
-        self.step = step
+    def __init__(self, step: int, group: bool = False):
+        self.step, self.group = step, group
 
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx):
         if trainer.global_step == self.step:
-            os.kill(os.getpid(), signal.SIGTERM)
+            if self.group:
+                os.killpg(os.getpgrp(), signal.SIGTERM)
+            else:
+                os.kill(os.getpid(), signal.SIGTERM)

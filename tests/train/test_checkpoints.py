@@ -244,17 +244,20 @@ def test_the_default_checkpoints_every_10_minutes():
 
 @pytest.mark.cli
 def test_sigterm_mid_training_saves_and_the_rerun_resumes_from_there(frames_data, tmp_path):
+    """SIGTERM to the whole process group (loader workers too, as SLURM sends it) at step 3."""
     run_dir = tmp_path / "run"
     last = run_dir / "checkpoints" / "last.ckpt"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), os.environ.get("PYTHONPATH", "")])}
     # debug=default saves every 5 steps: the checkpoint at step 3 can only come from SIGTERM
-    env = {"PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), os.environ.get("PYTHONPATH", "")])}
-    proc = run_cli("arl-train", f"data.train={frames_data}", f"out_dir={run_dir}", *QUIET, "trainer.max_steps=8",
-                   "+callbacks.sigterm._target_=sigterm_callback.SigtermAt", "+callbacks.sigterm.step=3",
-                   env=env, check=False)
+    proc = subprocess.run(["arl-train", f"data.train={frames_data}", f"out_dir={run_dir}", *QUIET,
+                           "trainer.max_steps=8", "data.num_workers=2",
+                           "+callbacks.sigterm._target_=sigterm_callback.SigtermAt", "+callbacks.sigterm.step=3",
+                           "+callbacks.sigterm.group=true"],
+                          env=env, capture_output=True, text=True, timeout=600, start_new_session=True)
     assert proc.returncode == 143, proc.stderr[-2000:]
     assert proc.stderr.strip().splitlines()[-1] == (
         f"stopped: SIGTERM at step 3; {last} holds it: the same command resumes from there")
     assert step_of(last) == 3 and not (run_dir / "encoder.pt").exists()
-    assert train(run_dir, frames_data, 8)["steps"] == 8  # the same config, rerun (in-process: quicker)
+    assert train(run_dir, frames_data, 8, "data.num_workers=2")["steps"] == 8  # rerun (in-process: quicker)
     assert step_of(last) == 8 and (run_dir / "encoder.pt").exists()
     assert logged_steps(run_dir) == list(range(8))  # from step 3 on, not from zero; none twice
