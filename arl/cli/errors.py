@@ -8,9 +8,10 @@ import sys
 from arl.atomic import WriteError
 from arl.config import ConfigError
 from arl.data.format import DatasetError
+from arl.drive.agent import AgentError
 from arl.registry import PluginError
 
-USER_ERRORS = (ConfigError, DatasetError, PluginError, FileNotFoundError, WriteError)
+USER_ERRORS = (ConfigError, DatasetError, PluginError, FileNotFoundError, WriteError, AgentError)
 
 
 @contextlib.contextmanager

@@ -18,6 +18,7 @@ values (paths, numbers), never live objects.
 
 from __future__ import annotations
 
+import math
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -30,6 +31,19 @@ class Agent(Protocol):
     def reset(self) -> None: ...
 
     def act(self, obs: dict, info: dict) -> np.ndarray: ...
+
+
+class AgentError(ValueError):
+    """An agent that cannot drive on; the message names the agent and the value."""
+
+
+def require_finite(values: dict, agent: str, source: str) -> None:
+    """An agent whose model predicts NaN (a diverged checkpoint, say) stops with one line,
+    rather than hand the car a NaN, which would drive it on full lock."""
+    bad = [f"{k}={float(v)}" for k, v in values.items() if not math.isfinite(float(v))]
+    if bad:
+        raise AgentError(f"agent {agent}: {source} predicted {', '.join(bad)}, not a finite number; "
+                         f"it cannot drive on that")
 
 
 def build_agent(section) -> Agent:

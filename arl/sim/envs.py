@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from arl.sim.scene import WEATHER_SETS
-from arl.sim.world import COMMANDS, World
+from arl.sim.world import COMMANDS, World, check_action
 
 AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle")
 
@@ -74,7 +74,8 @@ class TownEnv(gym.Env):
         return self._obs(labels), self._info(labels)
 
     def step(self, action):
-        a = np.clip(np.asarray(action, np.float32), self.action_space.low, self.action_space.high)
+        """A non-finite action is an ``ActionError`` (one line naming the value), never clipped."""
+        a = np.clip(check_action(action).astype(np.float32), self.action_space.low, self.action_space.high)
         labels = self.world.step(a)
         self.steps += 1
         terminated = bool(labels["route_completed"]

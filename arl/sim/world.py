@@ -27,6 +27,35 @@ KINDS = ("vehicle", "pedestrian", "static")
 _NONE = np.zeros(0, np.int64)
 
 
+ACTION_KEYS = ("steer", "throttle", "brake")
+
+
+class ActionError(ValueError):
+    """An action the car cannot take; the message names the value."""
+
+
+def check_action(action) -> np.ndarray:
+    """(steer, throttle, brake) as three finite floats, from a sequence or a dict of them.
+
+    Out-of-range values are clipped by the car, but a NaN or an infinity is refused: a NaN
+    steer would survive ``np.clip`` and become full left lock, a NaN throttle zero."""
+    if isinstance(action, dict):
+        missing = [k for k in ACTION_KEYS if k not in action]
+        if missing:
+            raise ActionError(f"action {action!r}: no {', '.join(missing)} (expected {', '.join(ACTION_KEYS)})")
+    values = [action[k] for k in ACTION_KEYS] if isinstance(action, dict) else action
+    try:
+        a = np.asarray(values, np.float64)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (3,):
+        raise ActionError(f"action {action!r}: expected three numbers ({', '.join(ACTION_KEYS)})")
+    if not np.isfinite(a).all():
+        bad = ", ".join(f"{k}={v}" for k, v in zip(ACTION_KEYS, a.tolist()) if not math.isfinite(v))
+        raise ActionError(f"action: {bad} is not a finite number ({', '.join(ACTION_KEYS)} must be)")
+    return a
+
+
 def check_lookahead(metres) -> float:
     """The look-ahead distance of psi, or a one-line error naming its config key."""
     from arl.config import ConfigError
@@ -137,9 +166,8 @@ class World:
         return self.random_policy.act()
 
     def step(self, action) -> dict:
-        if isinstance(action, dict):
-            action = (action["steer"], action["throttle"], action["brake"])
-        a = np.asarray(action, np.float64)
+        """One frame under ``action``: (steer, throttle, brake), or a dict of them."""
+        a = check_action(action)
         self.last_action = a.astype(np.float32)
         car, dt = self.car, self.dt
         car.step(float(a[0]), float(a[1]), float(a[2]), dt)

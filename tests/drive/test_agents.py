@@ -46,3 +46,50 @@ def test_agent_config_errors_are_named(gt_agent_cfg):
         build_agent({**gt_agent_cfg, "lateral": {"kq": 1.0}})
     with pytest.raises(ConfigError, match="agent.gains: unknown key"):
         build_agent({**gt_agent_cfg, "gains": 1})
+
+
+class NaNModel(FakeModel):
+    def predict(self, images, speed, command):
+        return {**super().predict(images, speed, command), "relative_angle": np.array([np.nan], np.float32)}
+
+
+def test_an_affordance_model_that_predicts_nan_stops_the_agent(monkeypatch, gt_agent_cfg):
+    import arl.probe.model
+    from arl.drive.agent import AgentError
+
+    monkeypatch.setattr(arl.probe.model.AffordanceModel, "load", classmethod(lambda cls, d: NaNModel()))
+    agent = build_agent({**gt_agent_cfg, "affordances": "model", "model_ckpt": "runs/probe"})
+    obs = {"central": np.zeros((88, 200, 3), np.uint8), "speed": np.array([3.0], np.float32), "command": 0}
+    with pytest.raises(AgentError) as err:
+        agent.act(obs, {})
+    assert str(err.value) == ("agent affordances: the model runs/probe predicted relative_angle=nan, "
+                              "not a finite number; it cannot drive on that")
+
+
+def test_a_policy_that_outputs_nan_stops_the_agent():
+    import torch
+
+    from arl.config import build_plugin
+    from arl.drive.agent import AgentError
+    from arl.plugins.agents.end_to_end import PolicyAgent
+
+    objective = build_plugin("objectives", {"name": "bc"}, build_plugin("encoders", {"name": "tiny"})).eval()
+    with torch.no_grad():
+        last = [m for m in objective.action_head.modules() if isinstance(m, torch.nn.Linear)][-1]
+        last.bias[0] = float("nan")  # steer
+    agent = PolicyAgent(objective, "the model runs/bc")
+    obs = {"central": np.zeros((88, 200, 3), np.uint8), "speed": np.array([3.0], np.float32), "command": 0}
+    with pytest.raises(AgentError, match=r"^agent end_to_end: the model runs/bc predicted steer=nan, not a finite "
+                                         r"number; it cannot drive on that$"):
+        agent.act(obs, {})
+
+
+def test_agent_errors_are_one_line_in_the_commands(capsys):
+    from arl.cli.errors import friendly_errors
+    from arl.drive.agent import AgentError
+
+    with pytest.raises(SystemExit) as exit_:
+        with friendly_errors():
+            raise AgentError("agent x: the model m predicted steer=nan")
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err == "error: agent x: the model m predicted steer=nan\n"

@@ -110,3 +110,28 @@ def test_same_seed_same_images(central):
         return [env.step(env.expert_action())[0]["central"] for _ in range(10)]
     for x, y in zip(images(3), images(3)):
         assert np.array_equal(x, y)
+
+
+@pytest.mark.parametrize("action,message", [
+    ([float("nan"), 0.5, 0.0], "action: steer=nan is not a finite number (steer, throttle, brake must be)"),
+    ([0.0, float("nan"), 0.0], "action: throttle=nan is not a finite number (steer, throttle, brake must be)"),
+    ([0.0, 0.5, float("inf")], "action: brake=inf is not a finite number (steer, throttle, brake must be)"),
+    ([0.0, 0.5], "action [0.0, 0.5]: expected three numbers (steer, throttle, brake)"),
+    ({"steer": 0.0, "throttle": 0.5}, "action {'steer': 0.0, 'throttle': 0.5}: no brake "
+                                      "(expected steer, throttle, brake)"),
+])
+def test_non_finite_actions_are_refused_not_clipped(action, message):
+    """np.clip keeps a NaN and the car read a NaN steer as full left lock: both refuse it."""
+    from arl.sim.world import ActionError
+
+    env = TownEnv("town01", "empty", sensors=[])
+    env.reset(seed=0)
+    pose = (env.world.car.x, env.world.car.y, env.world.t)
+    with pytest.raises(ActionError) as err:
+        env.step(action)
+    assert str(err.value) == message
+    with pytest.raises(ActionError, match="^action"):
+        env.world.step(action)
+    assert (env.world.car.x, env.world.car.y, env.world.t) == pose  # nothing moved
+    env.step([0.0, 0.5, 0.0])  # and the env drives on
+    env.step([3.0, 2.0, -1.0])  # out of range is still clipped, as before

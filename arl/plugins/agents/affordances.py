@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from arl.config import ConfigError, accepted_parameters, check_keys
+from arl.drive.agent import require_finite
 from arl.drive.controller import AffordanceController
 
 SOURCES = ("ground_truth", "model")
@@ -22,7 +23,7 @@ class AffordanceAgent:
         check_keys(controller, accepted_parameters(AffordanceController) - {"lateral", "longitudinal"}, "agent.")
         if affordances not in SOURCES:
             raise ConfigError(f"affordances: '{affordances}' is not one of {', '.join(SOURCES)}")
-        self.model = None
+        self.model, self.model_ckpt = None, model_ckpt
         if affordances == "model":
             if not model_ckpt:
                 raise ConfigError("model_ckpt: affordances=model needs an arl-probe run folder")
@@ -41,7 +42,9 @@ class AffordanceAgent:
             return info["affordances"]
         out = self.model.predict(obs["central"][None], np.asarray(obs["speed"], np.float32).reshape(1),
                                  np.array([obs["command"]]))
-        return {k: v[0].item() for k, v in out.items()}
+        predicted = {k: v[0].item() for k, v in out.items()}
+        require_finite(predicted, "affordances", f"the model {self.model_ckpt}")
+        return predicted
 
     def act(self, obs: dict, info: dict) -> np.ndarray:
         self.last_affordances = self.affordances(obs, info)

@@ -8,7 +8,9 @@ import numpy as np
 import torch
 
 from arl.config import ConfigError
+from arl.drive.agent import require_finite
 from arl.nn.threads import torch_threads
+from arl.sim.world import ACTION_KEYS
 
 
 def load_driving_objective(run_dir: str | Path):
@@ -53,8 +55,8 @@ class PolicyAgent:
     sensors = ["central"]
     last_affordances = None
 
-    def __init__(self, objective):
-        self.objective = objective
+    def __init__(self, objective, source: str = "the objective being trained"):
+        self.objective, self.source = objective, source
 
     def reset(self) -> None:
         pass
@@ -67,6 +69,7 @@ class PolicyAgent:
         speed = torch.as_tensor(np.asarray(obs["speed"], np.float32).reshape(1), device=device)
         command = torch.tensor([int(obs["command"])], device=device)
         action = obj.action_head(obj.encoder(image, speed, command))[0].float().cpu().numpy()
+        require_finite(dict(zip(ACTION_KEYS, action)), "end_to_end", self.source)
         return np.clip(action, [-1, 0, 0], [1, 1, 1]).astype(np.float32)
 
 
@@ -77,7 +80,7 @@ class EndToEndAgent(PolicyAgent):
         if not model_ckpt:
             raise ConfigError("model_ckpt: agent=end_to_end needs an arl-train objective=bc run folder")
         self.threads = threads
-        super().__init__(load_driving_objective(model_ckpt))
+        super().__init__(load_driving_objective(model_ckpt), f"the model {model_ckpt}")
 
     def act(self, obs: dict, info: dict) -> np.ndarray:
         """One frame on ``threads`` threads (a single image: more would only wait on each
