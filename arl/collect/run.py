@@ -20,7 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.atomic import write_bytes
 from arl.collect.shards import collect_shards, shard_entry, shard_name
-from arl.collect.spec import NOT_DATA, spec_from_config
+from arl.collect.spec import NOT_DATA, number, spec_from_config
 from arl.config import ConfigError
 from arl.data.format import DatasetError
 from arl.data.writer import write_manifest
@@ -30,26 +30,27 @@ log = logging.getLogger("arl.collect")
 
 def _check_resumable(out: Path, cfg_data: dict) -> None:
     marker = out / ".collect.json"
+    shards = [p.name for p in out.glob("*.tar")]
     if marker.exists():
         before = json.loads(marker.read_text())
         changed = sorted(k for k in set(before) | set(cfg_data) if before.get(k) != cfg_data.get(k))
-        if changed:
-            k = changed[0]
+        if not changed:
+            return
+        k = changed[0]
+        if shards:
             raise ConfigError(f"{out}: was collected with {k}={before.get(k)!r}, not {cfg_data.get(k)!r}; "
                               f"use another out_dir, or the same config to resume")
-    else:
-        existing = [p.name for p in out.glob("*.tar")]
-        if existing:
-            raise DatasetError(f"{out}: holds {len(existing)} shards that arl-collect did not start here; "
-                               f"refusing to mix datasets (use another out_dir)")
-        write_bytes(marker, json.dumps(cfg_data, sort_keys=True, indent=1).encode(), error=DatasetError)
+        log.info("%s: started with %s=%r but holds no shard yet; collecting with %s=%r instead",
+                 out, k, before.get(k), k, cfg_data.get(k))
+    elif shards:
+        raise DatasetError(f"{out}: holds {len(shards)} shards that arl-collect did not start here; "
+                           f"refusing to mix datasets (use another out_dir)")
+    write_bytes(marker, json.dumps(cfg_data, sort_keys=True, indent=1).encode(), error=DatasetError)
 
 
 def run(cfg: DictConfig, out: Path) -> dict:
     spec = spec_from_config(cfg)
-    workers = int(cfg.workers)
-    if workers < 1:
-        raise ConfigError(f"workers: must be at least 1, not {workers}")
+    workers = number(cfg, "workers", 1, whole=True)
     out.mkdir(parents=True, exist_ok=True)
     cfg_all = OmegaConf.to_container(cfg, resolve=True)
     cfg_data = {k: v for k, v in cfg_all.items() if k not in NOT_DATA}

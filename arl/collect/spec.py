@@ -1,7 +1,12 @@
-"""What arl-collect collects: the config's keys checked and turned into a ``CollectSpec``."""
+"""What arl-collect collects: the config's keys checked and turned into a ``CollectSpec``.
+
+Every value is checked here, before arl-collect writes anything: a value found bad only
+by a worker would leave the dataset folder marked with it (``.collect.json``).
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from omegaconf import DictConfig
@@ -12,6 +17,7 @@ from arl.sim.scene import TRAIN_WEATHERS, WEATHER_SETS, WEATHERS
 from arl.sim.world import check_lookahead
 
 POLICIES = ("expert", "random")
+FRAME_S = 0.05  # the simulator's step (20 fps): a jaywalk rate above 1 / FRAME_S per second is no probability
 TOP_LEVEL = {"stage", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
              "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
              "out_dir", "dataset", "progress", "jaywalk_rate", "lookahead_m"}
@@ -53,13 +59,44 @@ class CollectSpec:
         return self.weathers[episode % len(self.weathers)]  # balanced over the set
 
 
+def number(cfg, key: str, low: float | None = None, high: float | None = None, whole: bool = False):
+    """``cfg[key]`` as an int (``whole``) or a float within [low, high], or a one-line error."""
+    value = cfg[key]
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    ok = ok and (not whole or float(value).is_integer())
+    ok = ok and (low is None or value >= low) and (high is None or value <= high)
+    if not ok:
+        kind = "a whole number" if whole else "a number"
+        bounds = (f" in {low}..{high}" if high is not None else f" >= {low}") if low is not None else ""
+        raise ConfigError(f"{key}: must be {kind}{bounds}, not {value!r}")
+    return int(value) if whole else float(value)
+
+
+def check_town(town, traffic) -> None:
+    """The town is a plugin of ``arl.towns`` and ``traffic`` one of its presets."""
+    from arl.registry import PluginError, registry
+    from arl.sim.world import resolve_town
+
+    try:
+        if not isinstance(town, str):
+            raise PluginError(town)
+        presets = resolve_town(town).presets()
+    except PluginError:
+        raise ConfigError(f"town: '{town}' does not exist; towns: {', '.join(registry('towns').names())}") from None
+    if traffic not in presets:
+        raise ConfigError(f"traffic: '{traffic}' is not one of {town}'s presets: {', '.join(presets)}")
+
+
 def spec_from_config(cfg: DictConfig) -> CollectSpec:
     check_keys(cfg, TOP_LEVEL, "")
+    check_town(cfg.town, cfg.traffic)
     weather = cfg.weather
     if isinstance(weather, str):
         weathers = WEATHER_SETS.get(weather, (weather,))
     else:
         weathers = tuple(weather)
+    if not weathers:
+        raise ConfigError(f"weather: no weather given; weathers: {', '.join(WEATHERS)} (or {', '.join(WEATHER_SETS)})")
     for w in weathers:
         if w not in WEATHERS:
             raise ConfigError(f"weather: unknown weather '{w}'; weathers: {', '.join(WEATHERS)} "
@@ -71,14 +108,15 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
             raise ConfigError(f"cameras: unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
     if "central" not in cfg.cameras:
         raise ConfigError("cameras: the central camera is required (every later stage reads it)")
-    for key in ("episodes", "frames_per_episode", "episodes_per_shard", "parts"):
-        if int(cfg[key]) < 1:
-            raise ConfigError(f"{key}: must be at least 1, not {cfg[key]}")
-    if not 0 <= int(cfg.part) < int(cfg.parts):
-        raise ConfigError(f"part: {cfg.part} is not in 0..{int(cfg.parts) - 1} (parts={cfg.parts})")
+    counts = {key: number(cfg, key, 1, whole=True) for key in ("episodes", "frames_per_episode",
+                                                               "episodes_per_shard", "parts")}
+    part = number(cfg, "part", 0, whole=True)
+    if part >= counts["parts"]:
+        raise ConfigError(f"part: {part} is not in 0..{counts['parts'] - 1} (parts={counts['parts']})")
     return CollectSpec(town=cfg.town, traffic=cfg.traffic, weathers=tuple(weathers), policy=cfg.policy,
-                       episodes=int(cfg.episodes), frames_per_episode=int(cfg.frames_per_episode),
-                       cameras=tuple(cfg.cameras), episodes_per_shard=int(cfg.episodes_per_shard),
-                       seed=int(cfg.seed), part=int(cfg.part), parts=int(cfg.parts),
-                       route_min_m=float(cfg.route_min_m), jaywalk_rate=float(cfg.jaywalk_rate),
-                       lookahead_m=check_lookahead(cfg.lookahead_m), jpeg_quality=int(cfg.jpeg_quality))
+                       episodes=counts["episodes"], frames_per_episode=counts["frames_per_episode"],
+                       cameras=tuple(cfg.cameras), episodes_per_shard=counts["episodes_per_shard"],
+                       seed=number(cfg, "seed", 0, whole=True), part=part, parts=counts["parts"],
+                       route_min_m=number(cfg, "route_min_m", 0), jaywalk_rate=number(cfg, "jaywalk_rate", 0, 1 / FRAME_S),
+                       lookahead_m=check_lookahead(cfg.lookahead_m),
+                       jpeg_quality=number(cfg, "jpeg_quality", 1, 100, whole=True))

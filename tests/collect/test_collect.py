@@ -100,6 +100,19 @@ def test_other_config_into_the_same_folder_is_refused(reference, tmp_path):
     assert proc.stderr.strip().splitlines()[-1] == f"error: {out}: was collected with seed=0, not 5; use another out_dir, or the same config to resume"
 
 
+def test_a_bad_value_does_not_poison_the_folder(tmp_path):
+    """traffic=jammed and jpeg_quality=500 once failed in the workers, after the folder was
+    marked with them, and the fixed command was then refused."""
+    out = tmp_path / "data"
+    for bad, line in (("traffic=jammed", "traffic: 'jammed' is not one of town01's presets: empty, regular, dense"),
+                      ("jpeg_quality=500", "jpeg_quality: must be a whole number in 1..100, not 500")):
+        proc = collect(out, "workers=1", "episodes=1", bad, check=False)
+        assert proc.returncode == 2 and proc.stderr.strip().splitlines()[-1] == f"error: {line}"
+        assert not (out / ".collect.json").exists()
+    collect(out, "workers=1", "episodes=1")
+    assert read_manifest(out)["episodes"] == 1
+
+
 def test_unwritable_folder_is_one_line(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
