@@ -19,6 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.config import accepted_parameters, build_plugin, check_keys, to_kwargs
 from arl.data.datamodule import ShardDataModule
+from arl.nn.compile import compile_encoder, compile_mode
 from arl.train.checkpoints import check_checkpoint_folder, last_checkpoint
 from arl.train.export import save_encoder
 from arl.train.logs import one_log_stream
@@ -27,7 +28,7 @@ from arl.train.trainer import build_trainer, resume_checkpoint
 log = logging.getLogger("arl.train")
 
 TOP_LEVEL = {"stage", "seed", "out_dir", "resume", "encoder", "objective", "data", "trainer",
-             "logger", "callbacks", "experiment", "debug"}
+             "logger", "callbacks", "experiment", "debug", "compile"}
 
 
 def check_config(cfg: DictConfig) -> None:
@@ -56,6 +57,9 @@ def _train(cfg: DictConfig, run_dir: Path) -> dict:
         return {"encoder": str(path), "steps": 0}
 
     data = ShardDataModule(**to_kwargs(cfg.data), pairs=objective.needs_pairs, seed=cfg.seed)
+    mode = compile_mode(cfg.compile)
+    if mode:
+        compile_encoder(objective.encoder, mode)
     trainer = build_trainer(cfg, run_dir)
     ckpt = resume_checkpoint(cfg, run_dir)
     check_checkpoint_folder(run_dir)
