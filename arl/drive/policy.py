@@ -6,18 +6,21 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from arl.drive.agent import require_finite
 from arl.sim.sensor import CENTRAL
+from arl.sim.world import ACTION_KEYS
 
 
 class PolicyAgent:
     """Drives with a live objective that has an ``action_head`` (BC): central camera,
-    speed and command in, (steer, throttle, brake) out."""
+    speed and command in, (steer, throttle, brake) out; ``source`` names the model in
+    the one line that stops a drive on a NaN action."""
 
     sensors = [CENTRAL]
     last_affordances = None
 
-    def __init__(self, objective):
-        self.objective = objective
+    def __init__(self, objective, source: str = "the objective being trained"):
+        self.objective, self.source = objective, source
 
     def reset(self) -> None:
         pass
@@ -30,4 +33,5 @@ class PolicyAgent:
         speed = torch.as_tensor(np.asarray(obs["speed"], np.float32).reshape(1), device=device)
         command = torch.tensor([int(obs["command"])], device=device)
         action = obj.action_head(obj.encoder(image, speed, command))[0].float().cpu().numpy()
+        require_finite(dict(zip(ACTION_KEYS, action)), "end_to_end", self.source)
         return np.clip(action, [-1, 0, 0], [1, 1, 1]).astype(np.float32)

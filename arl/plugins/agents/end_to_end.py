@@ -53,7 +53,7 @@ class EndToEndAgent(PolicyAgent):
         if not model_ckpt:
             raise ConfigError("model_ckpt: agent=end_to_end needs an arl-train objective=bc run folder")
         self.threads = threads
-        super().__init__(load_driving_objective(model_ckpt))
+        super().__init__(load_driving_objective(model_ckpt), f"the model {model_ckpt}")
 
     def act(self, obs: dict, info: dict) -> np.ndarray:
         """One frame on ``threads`` threads (a single image: more would only wait on each
