@@ -85,3 +85,34 @@ def test_imagenet_weights_missing_say_where(tmp_path, monkeypatch):
 def test_imagenet_needs_an_encoder_with_imagenet_weights():
     with pytest.raises(ValueError, match="has no ImageNet weights; use encoder=resnet34"):
         build_plugin("objectives", {"name": "imagenet"}, make_encoder("tiny"))
+
+
+# ---- tiny's grid pooling (encoder=tiny_grid, the cpu scale's encoder)
+
+def test_tiny_grid_keeps_where_things_are(tmp_path):
+    """Global pooling gives the same features to a bright patch on the left and the same
+    patch on the right of an image (up to border effects); a 2 x 4 grid tells them apart,
+    and its encoder reloads from what arl-train exports."""
+    from arl.nn.load import load_encoder
+    from arl.train.export import save_encoder
+
+    torch.manual_seed(0)
+    cfg = plugin_config("encoder", "tiny_grid")
+    assert cfg["grid"] == [2, 4]
+    grid = build_plugin("encoders", cfg).eval()
+    flat = build_plugin("encoders", plugin_config("encoder", "tiny")).eval()
+    left, right = torch.zeros(2, 1, 3, 88, 200, dtype=torch.uint8)
+    left[0, :, 30:60, 20:60], right[0, :, 30:60, 140:180] = 255, 255
+    with torch.no_grad():
+        assert grid.image_features(left).shape == (1, 128 * 8)
+        moved = (grid.image_features(left) - grid.image_features(right)).abs().max()
+        same = (flat.image_features(left) - flat.image_features(right)).abs().max()
+    assert moved > 10 * same
+    save_encoder(grid, cfg, tmp_path)
+    assert load_encoder(tmp_path / "encoder.pt").grid == (2, 4)
+
+
+@pytest.mark.parametrize("grid", [[2], [0, 4], [2.5, 4], [True, 4]])
+def test_a_bad_grid_is_one_line(grid):
+    with pytest.raises(ConfigError, match=r"encoder.grid: must be \[rows, columns\] of whole numbers >= 1"):
+        build_plugin("encoders", {"name": "tiny", "grid": grid})

@@ -5,6 +5,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from arl.config import ConfigError
 from arl.nn.encoder import Encoder
 
 
@@ -14,11 +15,24 @@ def _block(cin: int, cout: int) -> nn.Sequential:
 
 
 class TinyEncoder(Encoder):
-    """Small 4-conv CNN (stages 1-4, stride 2 each), ~1,000 train images/s on 2 CPU cores."""
+    """Small 4-conv CNN (stages 1-4, stride 2 each), ~1,000 train images/s on 2 CPU cores.
 
-    def __init__(self, width: int = 16, out_dim: int = 512, measurement_dim: int = 128):
+    ``grid`` (rows, columns): the last map is averaged over each cell of this grid and the
+    cells concatenated. (1, 1) is the global average of the paper's ResNet, which suits a
+    deep network whose every unit sees the whole image; this one's units see 31 pixels,
+    so a global average keeps that a person is in view but not where, and a pedestrian
+    hazard is a person on the road ahead rather than one on the pavement
+    (docs/results/README.md, "The cpu scale", measures it).
+    """
+
+    def __init__(self, width: int = 16, out_dim: int = 512, measurement_dim: int = 128,
+                 grid: tuple[int, int] | list[int] = (1, 1)):
+        if len(grid) != 2 or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in grid):
+            raise ConfigError(f"encoder.grid: must be [rows, columns] of whole numbers >= 1, not {list(grid)}")
         widths = (width, width * 2, width * 4, width * 8)
-        super().__init__(image_dim=widths[-1], out_dim=out_dim, measurement_dim=measurement_dim)
+        self.grid = (int(grid[0]), int(grid[1]))
+        super().__init__(image_dim=widths[-1] * self.grid[0] * self.grid[1], out_dim=out_dim,
+                         measurement_dim=measurement_dim)
         self.stages = nn.ModuleList()
         cin = 3
         for w in widths:
@@ -33,3 +47,6 @@ class TinyEncoder(Encoder):
             x = stage(x)
             maps[f"layer{i}"] = x
         return maps
+
+    def pool(self, fmap: torch.Tensor) -> torch.Tensor:
+        return torch.flatten(nn.functional.adaptive_avg_pool2d(fmap, self.grid), 1)
