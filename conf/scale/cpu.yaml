@@ -4,13 +4,13 @@
 # hours of wall time (docs/results/README.md, "The cpu scale", says why each number).
 name: cpu
 prefix: cpu_
-encoder: tiny
+encoder: tiny_grid   # tiny cannot tell a pedestrian on the road from one on the pavement (docs/results/README.md)
 imagenet: false       # the CPU encoder has no ImageNet weights: that row is left out
 trainer: cpu
-pretrain_steps: 6000
+pretrain_steps: 3000
 pretrain_seeds: [0, 1, 2]  # the spread over pre-training, which is what the tables compare
 probe_seeds: [0]      # one probe per encoder: a linear probe on frozen features barely varies with its seed
-lr_halve_at: 4500     # at 3/4 of the schedule, as the paper's 75k of 100k
+lr_halve_at: 2250     # at 3/4 of the schedule, as the paper's 75k of 100k
 batch_size: 64
 cameras: [central, left, right]
 loader_workers: 1
