@@ -12,6 +12,7 @@ def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None, check:
     full_env = {**os.environ, **(env or {})}
     proc = subprocess.run(list(args), cwd=cwd, env=full_env, capture_output=True, text=True, timeout=600)
     if check and proc.returncode != 0:
-        raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
+        raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
+                             f"{proc.stderr[-5000:]}")
     return proc
 

@@ -53,7 +53,8 @@ def test_unknown_group():
 
 def test_duplicate_names_both_distributions(fake_path):
     _fake_distribution(fake_path, "other-pkg", {"tiny": "other_pkg:Tiny"})
-    with pytest.raises(PluginError, match=r"encoder 'tiny' is registered twice: by distribution '(arl|other-pkg)'.*'(other-pkg|arl)'"):
+    with pytest.raises(PluginError, match=r"encoder 'tiny' is registered twice: "
+                                          r"by distribution '(arl|other-pkg)'.*'(other-pkg|arl)'"):
         Registry("arl.encoders").names()
 
 
@@ -62,7 +63,8 @@ def test_broken_plugin_is_reported_and_spares_the_others(fake_path):
                        module_src={"broken_mod": "raise ImportError('needs libfoo')",
                                    "fine_mod": 'class Fine:\n    """A working plugin."""\n'})
     reg = Registry("arl.encoders")
-    with pytest.raises(PluginError, match=r"plugin 'broken' \(broken_mod:Thing\) from distribution 'broken-pkg' failed to import: ImportError: needs libfoo"):
+    with pytest.raises(PluginError, match=r"plugin 'broken' \(broken_mod:Thing\) from distribution 'broken-pkg' "
+                                          r"failed to import: ImportError: needs libfoo"):
         reg.get("broken")
     assert reg.get("fine").__name__ == "Fine"
     rows = {r["name"]: r for r in reg.describe()}

@@ -29,7 +29,7 @@ def read_rows(path: str | Path) -> list[dict]:
         try:
             rows.append(json.loads(line))
         except json.JSONDecodeError as exc:
-            raise SystemExit(f"error: {path}:{i}: not a JSON line ({exc})")
+            raise SystemExit(f"error: {path}:{i}: not a JSON line ({exc})") from None
     return rows
 
 
@@ -82,8 +82,9 @@ def _training(rows, lines):
               "| objective | precision | compile | decode | arl-train images/s | bare step images/s | overhead "
               "| wait ms | checkpoint s |", "|---|---|---|---|---|---|---|---|---|"]
     for r in train:
-        lines.append(f"| {r['objective']} | {r['precision']} | {r['compile']} | {r['decode']} | {_n(r['images_per_s'])} "
-                     f"| {_n(r['bare_images_per_s'])} | {_pct(r['framework_overhead'])} | {_n(r['wait_ms'], 1)} "
+        lines.append(f"| {r['objective']} | {r['precision']} | {r['compile']} | {r['decode']} "
+                     f"| {_n(r['images_per_s'])} | {_n(r['bare_images_per_s'])} | {_pct(r['framework_overhead'])} "
+                     f"| {_n(r['wait_ms'], 1)} "
                      f"| {_n(r['checkpoint_s'], 2)} |")
     failed = _failures(rows, "train_arl", lambda r: f"{r['objective']} {r['precision']} compile={r['compile']} "
                                                    f"decode={r['decode']}")
@@ -103,12 +104,15 @@ def _loader(rows, lines):
               f"{first['pin_memory']}), batch {first['batch_size']}, {first['cameras']} cameras, on "
               f"{first['cpus']} CPUs; median of {first['repeats']} windows. It feeds the GPU when it delivers at "
               "least the bare step's images/s of the fastest bf16 case (BC for frames, inverse for pairs).", "",
-              "| batches of | decode | workers | images/s | the GPU trains (bare) | feeds it |", "|---|---|---|---|---|---|"]
+              "| batches of | decode | workers | images/s | the GPU trains (bare) | feeds it |",
+              "|---|---|---|---|---|---|"]
     for r in loader:
         target = need.get(r["mode"])
         bare = target["bare_images_per_s"] if target else None
-        feeds = "–" if bare is None else ("yes" if r["images_per_s"] >= bare else f"no ({r['images_per_s'] / bare:.0%})")
-        lines.append(f"| {r['mode']} | {r['decode']} | {r['workers']} | {_n(r['images_per_s'])} | {_n(bare)} | {feeds} |")
+        feeds = "–" if bare is None else (
+            "yes" if r["images_per_s"] >= bare else f"no ({r['images_per_s'] / bare:.0%})")
+        lines.append(f"| {r['mode']} | {r['decode']} | {r['workers']} | {_n(r['images_per_s'])} | {_n(bare)} "
+                     f"| {feeds} |")
     failed = (_failures(rows, "loader_workers", lambda r: f"{r['mode']} decode={r['decode']} {r['workers']} workers")
               + _failures(rows, "loader_device_decode", lambda r: f"decoding alone on {r['device']}"))
     lines += ["", *failed] if failed else []
@@ -126,7 +130,8 @@ def _pipeline(rows, lines):
         return
     lines += [f"`arl bench pipeline --scale {stages[0]['scale']}`: the scale's encoder, trainer, batch, cameras and "
               "loader workers on small `paper_*`-configured sets (a smoke run: its numbers say the path works, "
-              "not how well a few hundred steps learn).", "", "| stage | step | seconds | result |", "|---|---|---|---|"]
+              "not how well a few hundred steps learn).", "", "| stage | step | seconds | result |",
+              "|---|---|---|---|"]
     for r in stages:
         if not r["ok"]:
             result = f"FAILED: {r['error']}"
@@ -156,11 +161,13 @@ def verdict(rows) -> list[str]:
         return ["- No bf16 BC measurement: the goal cannot be judged."]
     minutes = PAPER_STEPS * PAPER_BATCH / bc["images_per_s"] / 60
     goal = "met" if bc["images_per_s"] >= GOAL_IMAGES_PER_S else "NOT met"
-    out.append(f"- {bc['encoder']} BC in bf16: {_n(bc['images_per_s'])} images/s through arl-train (compile={bc['compile']}, "
-               f"decode={bc['decode']}); goal {GOAL_IMAGES_PER_S:,}: {goal}. The paper's {PAPER_STEPS:,} x "
+    out.append(f"- {bc['encoder']} BC in bf16: {_n(bc['images_per_s'])} images/s through arl-train "
+               f"(compile={bc['compile']}, decode={bc['decode']}); goal {GOAL_IMAGES_PER_S:,}: {goal}. "
+               f"The paper's {PAPER_STEPS:,} x "
                f"{PAPER_BATCH} iterations would take {minutes:.0f} min.")
     within = "yes" if bc["framework_overhead"] <= GOAL_OVERHEAD else "NO"
-    out.append(f"- arl-train against the bare step (the same case): {_pct(bc['framework_overhead'])}; within 5 %: {within}.")
+    out.append(f"- arl-train against the bare step (the same case): {_pct(bc['framework_overhead'])}; "
+               f"within 5 %: {within}.")
     step_s = bc["images_per_step"] / bc["images_per_s"]
     if bc.get("checkpoint_s") is not None:
         out.append(f"- A checkpoint every {CHECKPOINT_EVERY} steps (the default) adds "

@@ -83,7 +83,8 @@ def model_errors(models: list[str], town: str, traffic: str, routes: int, max_ro
             err: list[float] = []
 
             def on_frame(obs, info, action):
-                err.append(agent.last_affordances["relative_angle"] - info["affordances"]["relative_angle"])
+                err.append(agent.last_affordances["relative_angle"]  # noqa: B023  (called within this iteration)
+                           - info["affordances"]["relative_angle"])
 
             ep = run_episode(env, agent, town, traffic, route, route_spec(town, route, max_route_m), "clear_noon",
                              seed=episode_seed(0, route, 0), repetition=0, on_frame=on_frame)
@@ -134,7 +135,7 @@ def perturbed_driving(town: str, traffic: str, routes: int, max_route_m: float |
         def on_frame(obs, info, action):
             labels = info["labels"]
             if labels["lane_offset"] is not None and labels["speed"] > 1.0:
-                offsets.append(labels["lane_offset"])
+                offsets.append(labels["lane_offset"])  # noqa: B023  (called within this iteration)
 
         eps = [run_episode(env, agent, town, traffic, r, route_spec(town, r, max_route_m), "clear_noon",
                            seed=episode_seed(0, r, 0), repetition=0, on_frame=on_frame) for r in range(routes)]

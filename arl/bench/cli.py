@@ -13,8 +13,8 @@ def _loader(args):
         return loader.run(args.data, repeats=args.repeats)
     if not args.data:
         raise SystemExit("error: arl bench loader --workers needs --data DATA (a dataset folder)")
-    rows = loader.with_workers(args.data, workers=[int(w) for w in args.workers], batch_size=args.batch_size, cameras=args.cameras,
-                               modes=args.modes, decodes=args.decode, windows=args.repeats)
+    rows = loader.with_workers(args.data, workers=[int(w) for w in args.workers], batch_size=args.batch_size,
+                               cameras=args.cameras, modes=args.modes, decodes=args.decode, windows=args.repeats)
     if "device" not in args.decode:
         return rows
     return _chain(rows, loader.device_decode(args.data, batch_size=args.batch_size, repeats=args.repeats))
@@ -66,7 +66,8 @@ COMMANDS = {
     "sim": (_simple("sim", repeats="repeats"), "simulator frames/s per core by town, traffic and cameras"),
     "collect": (_simple("collect", repeats="repeats"), "arl-collect frames/s with 1 and 2 workers, bytes per frame"),
     "probe": (_simple("probe", repeats="repeats"), "a linear probe on 36,000 cached features; feature extraction"),
-    "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(repeats=args.repeats, full=not args.quick),
+    "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(repeats=args.repeats,
+                                                                              full=not args.quick),
               "model-driven frames/s; the ground-truth benchmark's time"),
     "pipeline": (_pipeline, "every stage at a scale's settings on small data (a smoke run), each stage timed"),
 }
@@ -93,7 +94,8 @@ def add_parser(sub) -> None:
     bench.add_argument("--objectives", nargs="+", default=["bc"], help="train --data")
     bench.add_argument("--precision", nargs="+", help="train --data: trainer.precision values "
                                                        "(default bf16-mixed on a GPU, 32-true on a CPU)")
-    bench.add_argument("--compile", nargs="+", default=["false"], help="train --data: compile values (false, true, a mode)")
+    bench.add_argument("--compile", nargs="+", default=["false"],
+                       help="train --data: compile values (false, true, a mode)")
     bench.add_argument("--warmup", type=int, default=20, help="train --data: steps before the timed windows")
     bench.add_argument("--device", choices=["cuda", "cpu"], help="train: default cuda when there is one")
     bench.add_argument("--out", help="train --data: keep the arl-train run folders here")

@@ -19,8 +19,9 @@ def describe() -> dict:
            "cpu": _cpu_model()}
     if torch.cuda.is_available():
         props = torch.cuda.get_device_properties(0)
-        row.update(gpu=props.name, gpu_count=torch.cuda.device_count(), gpu_memory_gb=round(props.total_memory / 2**30, 1),
-                   capability=f"{props.major}.{props.minor}", bf16=torch.cuda.is_bf16_supported(),
+        row.update(gpu=props.name, gpu_count=torch.cuda.device_count(),
+                   gpu_memory_gb=round(props.total_memory / 2**30, 1), capability=f"{props.major}.{props.minor}",
+                   bf16=torch.cuda.is_bf16_supported(),
                    cudnn=torch.backends.cudnn.version())
     return row
 

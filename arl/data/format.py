@@ -97,7 +97,8 @@ def read_manifest(folder: str | Path) -> dict:
     if manifest["format"] != FORMAT_NAME:
         raise DatasetError(f"{path}: format '{manifest['format']}' is not '{FORMAT_NAME}'")
     if manifest["version"] > FORMAT_VERSION:
-        raise DatasetError(f"{path}: format version {manifest['version']} is newer than this arl reads ({FORMAT_VERSION})")
+        raise DatasetError(f"{path}: format version {manifest['version']} is newer than this arl reads "
+                           f"({FORMAT_VERSION})")
     if manifest["version"] < FORMAT_VERSION:
         raise DatasetError(f"{folder}: dataset format version {manifest['version']} is older than this arl reads "
                            f"({FORMAT_VERSION}: psi to the route point ahead, labels in meta.json); collect it again")

@@ -58,7 +58,7 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
     planned = conditions_from_config(cfg, run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    for folder, condition in planned:
+    for _, condition in planned:
         if condition.video_dir:
             Path(condition.video_dir).mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

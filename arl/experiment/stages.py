@@ -133,7 +133,8 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
                 continue
             run(f"drive {label} {cond.town} {cond.weather}", [
                 "arl-drive", "-m", f"traffic={','.join(d.traffic)}", *args, f"town={cond.town}",
-                f"weather={cond.weather}", f"routes={cfg.scale.routes}", f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
+                f"weather={cond.weather}", f"routes={cfg.scale.routes}",
+                f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
                 f"repetitions={cfg.scale.repetitions}",
                 f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
                 "progress=false",

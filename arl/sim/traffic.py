@@ -97,8 +97,8 @@ class Traffic:
         """Advance all NPCs by ``dt``.
 
         ``ego`` = (x, y, yaw, v, length, width, lane, s) with lane -1 when the ego is
-        off the lanes (its key is then negative and matches no lane); ``occupancy[j, a]`` counts vehicles inside junction j that came
-        from approach a.
+        off the lanes (its key is then negative and matches no lane); ``occupancy[j, a]`` counts vehicles
+        inside junction j that came from approach a.
         """
         if self.n == 0:
             return
@@ -180,7 +180,8 @@ class Traffic:
         occ = np.zeros((n_nodes, n_approaches_max), np.int32)
         if self.n:
             lane = self.lane
-            past_line = (self.lane_int[lane, 0] >= 0) & (self.s + self.length / 2 > self.rm.paths.length[lane] - STOP_BACK)
+            past_line = (self.lane_int[lane, 0] >= 0) & (
+                self.s + self.length / 2 > self.rm.paths.length[lane] - STOP_BACK)
             inside = np.nonzero(self.in_box[lane] | past_line)[0]
             if len(inside):
                 np.add.at(occ, (self.lane_node[lane[inside]], self.lane_order[lane[inside]]), 1)

@@ -45,7 +45,8 @@ def _rows(bc_rate: float, bare_rate: float, loader_rate: float, drive_ok: bool =
          "trainer": "gpu", "images_per_s_with_start": 2000.0},
         {**stage, "stage": "probe", "step": "linear", "metrics": {"red_light": 0.5, "relative_angle": 3.0}},
         {**stage, "stage": "drive", "step": "finetuned", "episodes": 2, "success_rate": 0.0, "route_completion": 12.0}
-        if drive_ok else {**stage, "stage": "drive", "step": "finetuned", "ok": False, "error": "arl-drive failed (1): boom"},
+        if drive_ok else {**stage, "stage": "drive", "step": "finetuned", "ok": False,
+                          "error": "arl-drive failed (1): boom"},
         {"name": "part", "part": "train_bf16", "status": "ok", "rc": 0, "seconds": 140, "limit_s": 150},
     ]
 
@@ -64,7 +65,8 @@ def test_verdict_when_they_are_not(summary):
     rows.append({"name": "train_arl", "objective": "bc", "precision": "bf16-mixed", "compile": "true",
                  "decode": "workers", "ok": False, "error": "CommandFailed: arl-train failed (1): no C compiler"})
     text = summary.summarize(rows)
-    assert "- FAILED: bc bf16-mixed compile=true decode=workers: CommandFailed: arl-train failed (1): no C compiler" in text
+    assert ("- FAILED: bc bf16-mixed compile=true decode=workers: CommandFailed: arl-train failed (1): "
+            "no C compiler") in text
     assert "goal 20,000: NOT met" in text and "+50.0%; within 5 %: NO" in text
     assert "it does NOT feed the GPU" in text and "| no (67%) |" in text
     assert "did NOT finish (drive finetuned: arl-drive failed (1): boom)" in text

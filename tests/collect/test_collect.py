@@ -97,7 +97,8 @@ def test_other_config_into_the_same_folder_is_refused(reference, tmp_path):
     collect(out, "workers=1", "episodes=1")
     proc = collect(out, "workers=1", "episodes=1", "seed=5", check=False)
     assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines()[-1] == f"error: {out}: was collected with seed=0, not 5; use another out_dir, or the same config to resume"
+    assert proc.stderr.strip().splitlines()[-1] == (f"error: {out}: was collected with seed=0, not 5; "
+                                                    "use another out_dir, or the same config to resume")
 
 
 def test_unwritable_folder_is_one_line(tmp_path):
@@ -112,8 +113,8 @@ def test_unwritable_folder_is_one_line(tmp_path):
                                              ("policy=drunk", "policy: 'drunk' is not one of expert, random"),
                                              ("cameras=[left]", "central camera is required"),
                                              ("episods=3", "episods"),
-                                             ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be > 0 "
-                                                               "metres, not 0")])
+                                             ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be "
+                                                               "> 0 metres, not 0")])
 def test_bad_config(tmp_path, override, needle):
     proc = collect(tmp_path / "x", override, check=False)
     assert proc.returncode != 0 and needle in proc.stderr

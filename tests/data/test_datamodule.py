@@ -188,7 +188,8 @@ def test_sample_without_contract_key(tmp_path):
     shard = write_shard(tmp_path / "shard-000000.tar", [episode(0, 12, np.random.default_rng(0))])
     write_manifest(tmp_path, [shard], fps=20, sensors=["central"], config={}, episodes=1)
     _rewrite_member(tmp_path / "shard-000000.tar", "e000000_f000003.meta.json",
-                    lambda meta: {**meta, "affordances": {k: v for k, v in meta["affordances"].items() if k != "red_light"}})
+                    lambda meta: {**meta, "affordances": {k: v for k, v in meta["affordances"].items()
+                                                          if k != "red_light"}})
     msg = _first_error(tmp_path, shuffle_buffer=1)
     assert "shard-000000.tar" in msg and "e000000_f000003" in msg and "affordances.red_light" in msg
 

@@ -173,7 +173,8 @@ def test_check_finds_split_episodes_and_duplicate_keys(tmp_path):
     assert [str(p) for p in check_dataset(tmp_path)] == [
         f"{b}: sample 'e000001_f000005': episode 1 is split across shards (also in {a})"]
     _rewrite(b, lambda n, d: (n.replace("e000001_f000005", "e000000_f000005"), d))
-    assert any(p.file == str(b) and "'e000000_f000005': key is not unique" in p.problem for p in check_dataset(tmp_path))
+    assert any(p.file == str(b) and "'e000000_f000005': key is not unique" in p.problem
+               for p in check_dataset(tmp_path))
 
 
 def test_check_reports_an_unusable_manifest(tmp_path):
@@ -434,4 +435,5 @@ def test_a_dataset_of_an_older_format_version_is_one_line_to_collect_again(clean
         read_manifest(old)
     assert _cli("data", "stats", str(old)) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith(f"error: {old}: dataset format version 1") and "collect it again" in err[0]
+    assert len(err) == 1 and err[0].startswith(f"error: {old}: dataset format version 1")
+    assert "collect it again" in err[0]

@@ -15,8 +15,8 @@ def _turning_route(env, within_m: float = 100.0) -> int:
     rm = env.world.rm
     for i, (lane, s0, goal, _) in enumerate(town_routes("town01")):
         route = plan_route(rm, lane, s0, np.random.default_rng(0), 0.0, goal)
-        for k, l in enumerate(route.lanes):
-            if rm.is_connector[l] and rm.lane_turn[l] != 0 and route.offset[k] - s0 < within_m:
+        for k, ln in enumerate(route.lanes):
+            if rm.is_connector[ln] and rm.lane_turn[ln] != 0 and route.offset[k] - s0 < within_m:
                 return i
     raise AssertionError("no route turns early")
 
@@ -61,7 +61,7 @@ def test_a_hazard_brakes_to_a_stop(empty_env, gt_agent_cfg):
     for _ in range(100):
         obs, _, _, _, info = env.step(agent.act(obs, info))
     assert info["labels"]["speed"] > 4.0
-    for t in range(60):  # a walker in the way for 3 s
+    for _ in range(60):  # a walker in the way for 3 s
         info["affordances"] = {**info["affordances"], "pedestrian_hazard": 1}
         action = agent.act(obs, info)
         assert action.tolist() == [0.0, 0.0, 1.0]

@@ -86,7 +86,8 @@ def test_forward_target_gradient_is_a_choice(frames_data, stop):
 
 
 def test_unknown_objective_parameter_is_an_error():
-    with pytest.raises(ConfigError, match=r"objective.speed_wieght: not a parameter of objective 'bc'; parameters: .*speed_weight"):
+    with pytest.raises(ConfigError,
+                       match=r"objective.speed_wieght: not a parameter of objective 'bc'; parameters: .*speed_weight"):
         build_plugin("objectives", {"name": "bc", "speed_wieght": 0.1}, make_encoder("tiny"))
 
 
@@ -123,7 +124,8 @@ def test_imagenet_weights_load_from_cache(tmp_path, monkeypatch):
 
 def test_imagenet_weights_missing_say_where(tmp_path, monkeypatch):
     monkeypatch.setenv("TORCH_HOME", str(tmp_path))
-    with pytest.raises(FileNotFoundError, match=rf"ImageNet weights not found at {tmp_path}/hub/checkpoints/resnet34-b627a593.pth: download https://"):
+    with pytest.raises(FileNotFoundError, match=rf"ImageNet weights not found at "
+                                                rf"{tmp_path}/hub/checkpoints/resnet34-b627a593.pth: download https://"):
         build_plugin("encoders", {"name": "resnet34", "pretrained": True})
 
 

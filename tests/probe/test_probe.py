@@ -74,13 +74,15 @@ def test_linear_probe_recovers_a_known_answer():
     labels = {"pedestrian_hazard": (z[:, 0] > 1.0).long(), "vehicle_hazard": (z[:, 1] + z[:, 2] > 0).long(),
               "red_light": (z[:, 3] < -0.5).long(), "relative_angle": z @ w * 0.2}
     torch.manual_seed(0)  # the heads' initial weights, as arl-probe seeds them (not whatever earlier tests left)
-    model = AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR), "linear")
+    model = AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR),
+                            "linear")
     train = {"z": z[:20000], "labels": {k: v[:20000] for k, v in labels.items()}}
     fit_linear(model, train, steps=4000, batch_size=120, lr=1e-2, lr_milestones=[3000], lr_gamma=0.2, seed=0,
                progress=False)
     from arl.probe.run import evaluate
     with torch.no_grad():
-        metrics, _ = evaluate(model.affordances, model.forward_features(z[20000:]), {k: v[20000:] for k, v in labels.items()})
+        metrics, _ = evaluate(model.affordances, model.forward_features(z[20000:]),
+                              {k: v[20000:] for k, v in labels.items()})
     for name in FOUR[:3]:
         assert metrics[name]["f1"] > 0.9, (name, metrics[name])
     predict_zero = float(labels["relative_angle"][20000:].abs().mean()) * 180 / math.pi
@@ -140,7 +142,8 @@ def _encoder_run(tmp_path, objective, frames_data, steps=2):
     run = tmp_path / f"enc_{objective}"
     run.mkdir()
     save_encoder(obj.encoder, {"name": "tiny", **config_of("encoder", "tiny")}, run)
-    (run / "config.yaml").write_text(yaml.safe_dump({"objective": {"name": objective}, "data": {"train": str(frames_data)}}))
+    (run / "config.yaml").write_text(yaml.safe_dump({"objective": {"name": objective},
+                                                     "data": {"train": str(frames_data)}}))
     return run / "encoder.pt"
 
 
@@ -155,7 +158,8 @@ def test_linear_probe_on_an_encoder_of_each_objective(objective, frames_data, tm
 
     ckpt = _encoder_run(tmp_path, objective, frames_data)
     out = tmp_path / "probe"
-    run(_probe_cfg(out, f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", "steps=100"), out)
+    run(_probe_cfg(out, f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}",
+                   "steps=100"), out)
     metrics = json.loads((out / "metrics.json").read_text())
     assert set(metrics) == set(FOUR)
     assert 0 <= metrics["red_light"]["f1"] <= 1 and metrics["relative_angle"]["mae_deg"]["all"] >= 0
@@ -203,7 +207,8 @@ def test_a_label_the_test_set_lacks_is_named(frames_data, tmp_path):
     registry("affordances").register("speed_limit", BinaryAffordance("speed_limit"))
     try:
         ckpt = _encoder_run(tmp_path, "none", frames_data)
-        with pytest.raises(DatasetError, match=r"shard-00000\d.tar: sample 'e00000\d_f\d+' has no label 'affordances.speed_limit' \(affordance 'speed_limit' needs it\)"):
+        with pytest.raises(DatasetError, match=r"shard-00000\d.tar: sample 'e00000\d_f\d+' has no label "
+                                               r"'affordances.speed_limit' \(affordance 'speed_limit' needs it\)"):
             run(_probe_cfg(tmp_path / "p", f"encoder_ckpt={ckpt}", f"data.train={frames_data}",
                            f"data.test={frames_data}", "steps=5", "affordances=[speed_limit]"), tmp_path / "p")
     finally:

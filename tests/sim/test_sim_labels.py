@@ -63,9 +63,9 @@ def test_pedestrian_hazard_follows_the_lane_into_the_junction(rm01):
 
 def test_vehicle_hazard(straight):
     rm, lane, opposite, ego = straight
-    def veh(l, s):
-        x, y = _at(rm, l, s)
-        return x, y, np.array([l])
+    def veh(ln, s):
+        x, y = _at(rm, ln, s)
+        return x, y, np.array([ln])
     assert _vehicle(ego, [lane], *veh(lane, 28.0)) == 1
     assert _vehicle(ego, [lane], *veh(lane, 31.0)) == 0  # 11 m
     assert _vehicle(ego, [lane], *veh(lane, 14.0)) == 0  # behind
@@ -92,7 +92,8 @@ def test_red_light_only_for_the_ego_approach(rm01):
     lane_light = np.where(rm.is_connector, -1, rm.lane_approach)
     a = 0
     lane = int(rm.approach_lane[a])
-    other = int(np.nonzero((rm.approach_junction == rm.approach_junction[a]) & (np.arange(len(rm.approach_lane)) != a))[0][0])
+    other = int(np.nonzero((rm.approach_junction == rm.approach_junction[a])
+                           & (np.arange(len(rm.approach_lane)) != a))[0][0])
     ego = rm.paths.pose1(lane, rm.stop_s(lane) - 1.0)  # waiting at the line; the head is ~6 m ahead
     state = np.full(len(rm.approach_lane), GREEN, np.int8)
     state[other] = RED  # the crossing approach is red, ours green
@@ -219,7 +220,8 @@ def test_world_psi_is_positive_entering_a_right_turn_and_follows_lookahead_m(rm0
     assert labels["relative_angle"] > 0.05 and labels["lane_angle"] == pytest.approx(0.0, abs=1e-6)
     tx, ty, _ = w.route.point(s0 + 5.0)
     assert labels["relative_angle"] == pytest.approx(L.relative_angle((w.car.x, w.car.y, w.car.yaw), tx, ty))
-    far = _world_on([approach, turn], s0, lookahead_m=8.0)._labels(dict.fromkeys(("vehicle", "pedestrian", "static"), False))
+    far = _world_on([approach, turn], s0, lookahead_m=8.0)._labels(
+        dict.fromkeys(("vehicle", "pedestrian", "static"), False))
     assert far["relative_angle"] > labels["relative_angle"]  # further into the turn
 
 

@@ -134,7 +134,8 @@ def test_a_damaged_jpeg_is_named_or_skipped_on_the_device(frames_data, tmp_path)
         dm.setup()
         return [k for b in dm.train_dataloader() for k in decode_batch(b, "cpu", on_error)["key"]]
 
-    with pytest.raises(DatasetError, match=r"shard-000001.tar: sample 'e000001_f000007': an image is not a readable JPEG"):
+    with pytest.raises(DatasetError,
+                       match=r"shard-000001.tar: sample 'e000001_f000007': an image is not a readable JPEG"):
         all_keys("raise")
     with pytest.warns(UserWarning, match="e000001_f000007"):
         keys = all_keys("skip")

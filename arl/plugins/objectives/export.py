@@ -23,6 +23,7 @@ class ImageNet(Objective):
     def __init__(self, encoder, **optim):
         load = getattr(encoder, "load_imagenet", None)
         if load is None:
-            raise ValueError(f"objective=imagenet: encoder '{type(encoder).__name__}' has no ImageNet weights; use encoder=resnet34")
+            raise ValueError(f"objective=imagenet: encoder '{type(encoder).__name__}' has no ImageNet weights; "
+                             "use encoder=resnet34")
         load()
         super().__init__(encoder, **optim)

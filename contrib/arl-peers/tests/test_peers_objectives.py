@@ -54,7 +54,8 @@ def test_a_step_moves_the_encoder(name, pairs, pose_data):
 
 
 def test_pseudo_labels_are_the_inverse_models_steer(inverse_run, pose_data):
-    aco = build_plugin("objectives", objective_config("aco", actions="inverse_model", inverse_run=str(inverse_run)), tiny())
+    aco = build_plugin("objectives", objective_config("aco", actions="inverse_model", inverse_run=str(inverse_run)),
+                       tiny())
     assert aco.needs_pairs
     aco.train()
     assert not aco.labeller.training and not any(p.requires_grad for p in aco.labeller.parameters())
@@ -72,7 +73,8 @@ def test_pseudo_labels_are_the_inverse_models_steer(inverse_run, pose_data):
 
 
 def test_pseudo_labels_need_the_inverse_runs_offset(inverse_run, pose_data):
-    aco = build_plugin("objectives", objective_config("aco", actions="inverse_model", inverse_run=str(inverse_run)), tiny())
+    aco = build_plugin("objectives", objective_config("aco", actions="inverse_model", inverse_run=str(inverse_run)),
+                       tiny())
     with pytest.raises(ConfigError, match=r"\(t, t\+5\) pairs, these are \(t, t\+3\); set data.offset=5"):
         aco.training_step(batch_of(pose_data, pairs=True, offset=3), 0)
 
@@ -81,7 +83,8 @@ def test_pseudo_labels_need_the_inverse_runs_offset(inverse_run, pose_data):
     ({"actions": "youtube"}, "objective.actions: 'youtube' is not one of expert, inverse_model"),
     ({"actions": "inverse_model"}, "objective.inverse_run: not set"),
     ({"inverse_run": "/somewhere"}, "objective.inverse_run=/somewhere: only read with objective.actions=inverse_model"),
-    ({"actions": "inverse_model", "inverse_run": "/nowhere"}, "objective.inverse_run=/nowhere: no checkpoints/last.ckpt"),
+    ({"actions": "inverse_model", "inverse_run": "/nowhere"},
+     "objective.inverse_run=/nowhere: no checkpoints/last.ckpt"),
     ({"augment": {"hue2": 0.1}}, "objective.augment.hue2: unknown key"),
     ({"augment": {"hue": 0.9}}, "objective.augment.hue: 0.9 is not in"),
     ({"temperature": 0}, "objective.temperature: must be > 0"),
