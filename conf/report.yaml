@@ -9,4 +9,5 @@ runs: ???
 kind: auto        # auto | probe | drive
 title: ""
 name: table       # writes <name>.md, <name>.tex, <name>.csv
+progress: true    # a bar over the runs read (on stderr, when it is a terminal)
 out_dir: runs/${stage}/${now:%Y-%m-%d_%H-%M-%S}

@@ -24,3 +24,4 @@ pretrain_dir: runs/pretrain  # and so are encoders: same data and training argum
 launcher: basic       # or joblib, submitit_slurm, ... (hydra/launcher of the sweeps)
 workers: 2            # collection and driving worker processes
 dry_run: false        # log the stage commands without running them
+status: false         # print what is done, running and left in out_dir, and start nothing

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import sys
+from typing import Iterator, TextIO
 
 
 def _loader(args):
@@ -110,6 +113,32 @@ def add_parser(sub) -> None:
     bench.set_defaults(func=main)
 
 
+@contextlib.contextmanager
+def rows_out() -> Iterator[TextIO]:
+    """The stream for the JSON lines, with everything else that would reach stdout sent
+    to stderr meanwhile: this process's prints and Lightning's progress bar (which draws
+    on stdout), and the output of the processes it starts (file descriptor 1)."""
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a stdout without a descriptor (a test's capture)
+        fd = None
+    if fd != 1:
+        rows = sys.stdout
+        with contextlib.redirect_stdout(sys.stderr):
+            yield rows
+        return
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        with os.fdopen(os.dup(saved), "w", buffering=1) as rows, contextlib.redirect_stdout(sys.stderr):
+            yield rows
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def main(args) -> None:
     """Prints each row as it comes; a pipeline row with ``ok: false`` ends with exit code 1."""
     if args.what == "pipeline" and not args.work:
@@ -117,9 +146,10 @@ def main(args) -> None:
     if args.batch_size is None and args.what != "pipeline":
         args.batch_size = 120
     failed = False
-    for row in COMMANDS[args.what][0](args):
-        print(json.dumps(row), flush=True)
-        failed = failed or row.get("ok") is False
+    with rows_out() as out:
+        for row in COMMANDS[args.what][0](args):
+            print(json.dumps(row), file=out, flush=True)
+            failed = failed or row.get("ok") is False
     if failed:
         print(f"error: arl bench {args.what}: a stage failed (see its row's error)", file=sys.stderr)
         raise SystemExit(1)

@@ -36,7 +36,7 @@ def _data_check(args) -> None:
     from arl.data.check import check_dataset, problem_lines
     from arl.data.format import read_manifest
 
-    problems = check_dataset(args.data)
+    problems = check_dataset(args.data, progress=args.progress)
     for line in problem_lines(problems, args.max_per_file):
         print(line)
     if problems:
@@ -48,7 +48,7 @@ def _data_check(args) -> None:
     if any(thresholds.values()):
         from arl.data.stats import dataset_stats, shortfalls
 
-        short = shortfalls(dataset_stats(args.data), **thresholds)
+        short = shortfalls(dataset_stats(args.data, progress=args.progress), **thresholds)
         for line in short:
             print(f"{args.data}: {line}")
         if short:
@@ -60,7 +60,7 @@ def _data_check(args) -> None:
 def _data_stats(args) -> None:
     from arl.data.stats import dataset_stats, plot, table
 
-    stats = dataset_stats(args.data)
+    stats = dataset_stats(args.data, progress=args.progress)
     print(table(stats))
     if args.png:
         plot(stats, args.png, title=args.data)
@@ -71,7 +71,7 @@ def _data_subset(args) -> None:
     from arl.data.subset import make_subset
 
     m = make_subset(args.data, args.out, fraction=args.fraction, hours=args.hours, seed=args.seed,
-                    window=args.window, sigma=args.sigma)
+                    window=args.window, sigma=args.sigma, progress=args.progress)
     print(f"wrote {m['frames']} frames ({m['hours']:.3f} h) in {m['config']['windows']} windows of "
           f"{m['episodes']} episodes to {args.out}")
 
@@ -79,7 +79,7 @@ def _data_subset(args) -> None:
 def _data_merge(args) -> None:
     from arl.data.merge import merge_datasets
 
-    m = merge_datasets(args.parts, args.out, copy=args.copy)
+    m = merge_datasets(args.parts, args.out, copy=args.copy, progress=args.progress)
     print(f"merged {len(m['config']['merged_from'])} parts: {m['frames']} frames in {len(m['shards'])} "
           f"shards to {args.out}")
 
@@ -90,7 +90,8 @@ def _data_import_carla(args) -> None:
     with warnings.catch_warnings():  # a skipped frame is one line, not a source location
         warnings.showwarning = lambda message, *_: print(f"warning: {message}", file=sys.stderr)
         m, skipped = import_carla(args.src, args.out, town=args.town, weather=args.weather, traffic=args.traffic,
-                                  fps=args.fps, episodes_per_shard=args.episodes_per_shard, skip_bad=args.skip_bad)
+                                  fps=args.fps, episodes_per_shard=args.episodes_per_shard, skip_bad=args.skip_bad,
+                                  progress=args.progress)
     print(f"wrote {m['frames']} frames of {m['episodes']} episodes in {len(m['shards'])} shards to {args.out}"
           + (f" ({skipped} bad frames skipped)" if skipped else ""))
 
@@ -98,8 +99,14 @@ def _data_import_carla(args) -> None:
 def _attention(args) -> None:
     from arl.probe.attention import sheet
 
-    out = sheet(args.encoders, args.data, args.out, frames=args.frames, stage=args.stage, labels=args.labels)
+    out = sheet(args.encoders, args.data, args.out, frames=args.frames, stage=args.stage, labels=args.labels,
+                progress=args.progress)
     print(f"wrote {out}")
+
+
+def _progress_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="a progress bar on stderr (default: when stderr is a terminal)")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -119,6 +126,7 @@ def parser() -> argparse.ArgumentParser:
     att.add_argument("--frames", type=int, default=6)
     att.add_argument("--stage", default="layer3", help="encoder stage (the paper: ResNet's third)")
     att.add_argument("--labels", nargs="+", help="row names (default: the encoders' pre-training)")
+    _progress_flag(att)
     att.set_defaults(func=_attention)
 
     data = sub.add_parser("data", help="dataset tools")
@@ -142,11 +150,13 @@ def parser() -> argparse.ArgumentParser:
                        help="fail unless every binary affordance has positives in K episodes")
     check.add_argument("--min-regime-frames", type=int, default=0, metavar="M",
                        help="fail unless each psi regime (left, straight, right) has M frames")
+    _progress_flag(check)
     check.set_defaults(func=_data_check)
 
     stats = dsub.add_parser("stats", help="hours, frames, label distribution (table, optional PNG)")
     stats.add_argument("data")
     stats.add_argument("--png", help="also plot the distributions to this PNG")
+    _progress_flag(stats)
     stats.set_defaults(func=_data_stats)
 
     subset = dsub.add_parser("subset", help="a labelled subset of contiguous clips, heading angle ~ Gaussian")
@@ -158,12 +168,14 @@ def parser() -> argparse.ArgumentParser:
     subset.add_argument("--seed", type=int, default=0)
     subset.add_argument("--window", type=int, default=30, help="frames per clip")
     subset.add_argument("--sigma", type=float, help="target std of the angle in rad (default: the data's)")
+    _progress_flag(subset)
     subset.set_defaults(func=_data_subset)
 
     merge = dsub.add_parser("merge", help="one dataset folder over several collected parts (shards hard-linked)")
     merge.add_argument("parts", nargs="+", help="part folders, or one folder whose subfolders are the parts")
     merge.add_argument("--out", required=True)
     merge.add_argument("--copy", action="store_true", help="copy shards instead of hard-linking them")
+    _progress_flag(merge)
     merge.set_defaults(func=_data_merge)
 
     carla = dsub.add_parser("import-carla", help="convert ARL/coiltraine episode folders into shards")
@@ -175,6 +187,7 @@ def parser() -> argparse.ArgumentParser:
     carla.add_argument("--fps", type=float, default=20.0)
     carla.add_argument("--episodes-per-shard", type=int, default=1)
     carla.add_argument("--skip-bad", action="store_true", help="warn about and skip bad frames instead of failing")
+    _progress_flag(carla)
     carla.set_defaults(func=_data_import_carla)
     return p
 

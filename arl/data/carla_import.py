@@ -19,6 +19,8 @@ from typing import Iterator
 import numpy as np
 from PIL import Image
 
+from arl.progress import bar
+
 from .format import CAMERAS, IMAGE_SIZE, DatasetError
 from .pipeline import ErrorCounter
 from .scan import new_output_folder
@@ -122,7 +124,7 @@ def read_episode(index: int, folder: Path, cameras: list[str], fps: float, scene
 
 def import_carla(src: str | Path, out: str | Path, *, town: str = "unknown", weather: str = "unknown",
                  traffic: str = "unknown", fps: float = 20.0, episodes_per_shard: int = 1,
-                 skip_bad: bool = False) -> tuple[dict, int]:
+                 skip_bad: bool = False, progress: bool | None = False) -> tuple[dict, int]:
     """Write the dataset folder; returns its manifest and the number of frames skipped."""
     src = Path(src)
     if not src.is_dir():
@@ -135,15 +137,17 @@ def import_carla(src: str | Path, out: str | Path, *, town: str = "unknown", wea
     errors = ErrorCounter("skip" if skip_bad else "raise")
     out = new_output_folder(out, src)
 
-    def groups() -> Iterator[list[list[dict]]]:
+    def groups(episodes) -> Iterator[list[list[dict]]]:
         for i in range(0, len(found), episodes_per_shard):
             eps = [read_episode(n, folder, cameras, fps, scene, errors)
                    for n, folder in found[i:i + episodes_per_shard]]
+            episodes.update(len(eps))
             eps = [e for e in eps if e]
             if eps:
                 yield eps
 
-    shards = [write_shard(out / f"shard-{s:06d}.tar", eps) for s, eps in enumerate(groups())]
+    with bar(total=len(found), desc=f"import {src.name}", unit="episode", enabled=progress) as episodes:
+        shards = [write_shard(out / f"shard-{s:06d}.tar", eps) for s, eps in enumerate(groups(episodes))]
     if not shards:
         raise DatasetError(f"{src}: no usable frames")
     config = {"source": "carla-import", "src": str(src.resolve()), **scene, "fps": fps,

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import simplejpeg
 
+from arl.progress import bar
+
 from .format import (BINARY_AFFORDANCES, CAMERAS, COMMANDS, IMAGE_SIZE,
                      DatasetError, read_manifest)
 from .scan import sample_meta, shard_samples
@@ -162,7 +164,7 @@ def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episod
     return frames, seen
 
 
-def check_dataset(folder: str | Path) -> list[Problem]:
+def check_dataset(folder: str | Path, progress: bool | None = False) -> list[Problem]:
     """All contract problems of a dataset folder; empty when it is clean."""
     folder = Path(folder)
     try:
@@ -176,8 +178,12 @@ def check_dataset(folder: str | Path) -> list[Problem]:
                  for p in sorted(folder.glob("*.tar")) if p.name not in listed]
     keys: dict[str, str] = {}
     episodes = _Episodes()
-    read = [_check_shard(folder / entry["name"], entry, manifest.get("sensors", ["central"]),
-                         keys, episodes, problems) for entry in manifest["shards"]]
+    read = []
+    with bar(total=manifest.get("frames"), desc=f"check {folder.name}", unit="frame", enabled=progress) as frames:
+        for entry in manifest["shards"]:
+            read.append(_check_shard(folder / entry["name"], entry, manifest.get("sensors", ["central"]),
+                                     keys, episodes, problems))
+            frames.update(entry.get("frames", 0))
     if None in read:
         return problems
     frames = sum(n for n, _ in read)

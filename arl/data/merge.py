@@ -34,10 +34,10 @@ def find_parts(paths: list[str | Path]) -> list[Path]:
     return paths
 
 
-def _scan_part(part: Path, manifest: dict, keys: dict, episode_part: dict) -> list[dict]:
+def _scan_part(part: Path, manifest: dict, keys: dict, episode_part: dict, progress: bool | None) -> list[dict]:
     """Per-shard label statistics of one part, refusing keys or episodes seen in another."""
     shards = {s["name"]: {**s, "labels": LabelStats()} for s in manifest["shards"]}
-    for entry, raw, meta in dataset_samples(part, manifest):
+    for entry, raw, meta in dataset_samples(part, manifest, progress, f"read {part.name}"):
         where = part / entry["name"]
         other = keys.setdefault(raw["__key__"], where)
         if other != where:
@@ -64,7 +64,8 @@ def _place(src: Path, dst: Path, copy: bool) -> None:
     copy_file(src, dst, error=DatasetError)
 
 
-def merge_datasets(parts: list[str | Path], out: str | Path, copy: bool = False) -> dict:
+def merge_datasets(parts: list[str | Path], out: str | Path, copy: bool = False,
+                   progress: bool | None = False) -> dict:
     """Write the merged folder; returns its manifest."""
     parts = find_parts(parts)
     manifests = [read_manifest(p) for p in parts]
@@ -76,7 +77,7 @@ def merge_datasets(parts: list[str | Path], out: str | Path, copy: bool = False)
                                    f"{first.get(key)!r} in {parts[0] / 'manifest.json'}")
     keys: dict = {}
     episode_part: dict = {}
-    scanned = [_scan_part(p, m, keys, episode_part) for p, m in zip(parts, manifests)]
+    scanned = [_scan_part(p, m, keys, episode_part, progress) for p, m in zip(parts, manifests)]
     out = new_output_folder(out, *parts)
     shards = []
     for i, (part, part_shards) in enumerate(zip(parts, scanned)):

@@ -13,6 +13,8 @@ from typing import Iterator
 
 import orjson
 
+from arl.progress import bar
+
 from . import tar
 from .format import DatasetError, missing_meta_keys, read_manifest, sample_key
 
@@ -42,14 +44,18 @@ def sample_meta(raw: dict, path: Path) -> dict:
     return meta
 
 
-def dataset_samples(folder: Path, manifest: dict | None = None) -> Iterator[tuple[dict, dict, dict]]:
-    """(manifest shard entry, raw sample, meta) over the whole dataset, in manifest order."""
+def dataset_samples(folder: Path, manifest: dict | None = None, progress: bool | None = False,
+                    desc: str | None = None) -> Iterator[tuple[dict, dict, dict]]:
+    """(manifest shard entry, raw sample, meta) over the whole dataset, in manifest order;
+    ``progress``: a bar over its frames (``arl.progress.bar``'s ``enabled``)."""
     folder = Path(folder)
     manifest = manifest or read_manifest(folder)
-    for shard in manifest["shards"]:
-        path = folder / shard["name"]
-        for raw in shard_samples(path):
-            yield shard, raw, sample_meta(raw, path)
+    with bar(total=manifest.get("frames"), desc=desc or folder.name, unit="frame", enabled=progress) as frames:
+        for shard in manifest["shards"]:
+            path = folder / shard["name"]
+            for raw in shard_samples(path):
+                yield shard, raw, sample_meta(raw, path)
+                frames.update()
 
 
 def key_prefix(key: str, meta: dict) -> str:

@@ -52,10 +52,10 @@ class DataStats:
                 for k in BINARY_AFFORDANCES}
 
 
-def dataset_stats(folder: str | Path) -> DataStats:
+def dataset_stats(folder: str | Path, progress: bool | None = False) -> DataStats:
     manifest = read_manifest(folder)
     stats = DataStats(fps=float(manifest.get("fps", 20.0)))
-    for _, _, meta in dataset_samples(Path(folder), manifest):
+    for _, _, meta in dataset_samples(Path(folder), manifest, progress, f"stats {Path(folder).name}"):
         stats.add(meta)
     return stats
 

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from arl.progress import bar
+
 from .format import DatasetError, read_manifest
 from .scan import dataset_samples, key_prefix, new_output_folder, sample_meta, shard_samples
 from .writer import write_manifest, write_shard
@@ -29,12 +31,12 @@ class Window:
     angles: np.ndarray
 
 
-def windows_of(folder: Path, manifest: dict, length: int) -> list[Window]:
+def windows_of(folder: Path, manifest: dict, length: int, progress: bool | None = False) -> list[Window]:
     """Runs of consecutive frames of one episode, cut into windows of ``length`` frames
     (a run's last window is shorter); a window never spans a gap in frame numbers."""
     runs: list[tuple[str, list]] = []
     last = None
-    for shard, raw, meta in dataset_samples(folder, manifest):
+    for shard, raw, meta in dataset_samples(folder, manifest, progress, f"read {folder.name}"):
         here = (shard["name"], meta["episode"], meta["frame"])
         if last is None or here[:2] != last[:2] or here[2] != last[2] + 1:
             runs.append((shard["name"], []))
@@ -85,13 +87,14 @@ def choose(windows: list[Window], target_frames: int, sigma: float, seed: int, b
     return [windows[i] for i in picked]
 
 
-def _write(src: Path, out: Path, manifest: dict, picked: list[Window]) -> tuple[list[dict], int]:
+def _write(src: Path, out: Path, manifest: dict, picked: list[Window],
+           progress: bool | None = False) -> tuple[list[dict], int]:
     """Copy the picked frames' central images and meta, shard by source shard."""
     wanted: dict[str, set] = {}
     for win in picked:
         wanted.setdefault(win.shard, set()).update(win.keys)
     shards, episodes = [], 0
-    for entry in manifest["shards"]:
+    for entry in bar(manifest["shards"], desc=f"write {out.name}", unit="shard", enabled=progress):
         keys = wanted.get(entry["name"])
         if not keys:
             continue
@@ -114,7 +117,7 @@ def _write(src: Path, out: Path, manifest: dict, picked: list[Window]) -> tuple[
 
 def make_subset(src: str | Path, out: str | Path, *, fraction: float | None = None,
                 hours: float | None = None, seed: int = 0, window: int = 30,
-                sigma: float | None = None) -> dict:
+                sigma: float | None = None, progress: bool | None = False) -> dict:
     """Write the subset as a dataset folder (central camera only); returns its manifest."""
     src = Path(src)
     manifest = read_manifest(src)
@@ -126,12 +129,12 @@ def make_subset(src: str | Path, out: str | Path, *, fraction: float | None = No
     target = round(fraction * manifest["frames"]) if fraction is not None else round(hours * 3600 * fps)
     if not 1 <= target <= manifest["frames"]:
         raise DatasetError(f"{src}: a subset of {target} frames is impossible from {manifest['frames']} frames")
-    windows = windows_of(src, manifest, window)
+    windows = windows_of(src, manifest, window, progress)
     angles = np.concatenate([w.angles for w in windows])
     sigma = float(sigma if sigma is not None else max(angles.std(), 1e-3))
     picked = choose(windows, target, sigma, seed)
     out = new_output_folder(out, src)
-    shards, episodes = _write(src, out, manifest, picked)
+    shards, episodes = _write(src, out, manifest, picked, progress)
     config = {"source": str(src.resolve()), "fraction": fraction, "hours": hours, "seed": seed,
               "window": window, "sigma": sigma, "windows": len(picked),
               "source_config": manifest.get("config", {})}

@@ -25,6 +25,7 @@ import json
 import statistics
 from pathlib import Path
 
+from arl.progress import bar
 from arl.sim.scene import TRAFFIC
 
 TOWN_ORDER = {"town01": 0, "town02": 1}
@@ -62,7 +63,7 @@ def _stat(values: list[float]) -> dict:
 METRICS = ("success_rate", "route_completion")
 
 
-def driving_table(run_dirs, metric: str = "success_rate") -> list[dict]:
+def driving_table(run_dirs, metric: str = "success_rate", progress: bool | None = False) -> list[dict]:
     """Rows ``{"technique", "conditions": {"town01 train": {"empty": {mean, std, n}, ...,
     "tl": {...}}}}`` (``tl`` with the success rate only): labels that name a pre-training
     objective first, in the paper's order and with its names (``bc`` -> Behaviour
@@ -72,7 +73,7 @@ def driving_table(run_dirs, metric: str = "success_rate") -> list[dict]:
     if metric not in METRICS:
         raise ValueError(f"metric '{metric}' is not one of {', '.join(METRICS)}")
     cells: dict = {}
-    for path in results_files(run_dirs):
+    for path in bar(results_files(run_dirs), desc="driving runs", unit="run", enabled=progress):
         r = json.loads(path.read_text())
         cond = f"{r['town']} {r['weather']}"
         per = r.get("per_repetition", {})

@@ -5,7 +5,9 @@ Each stage is run as the stage's own command (``arl-collect``, ``arl data subset
 Hydra launcher (``launcher=submitit_slurm``) sends the training and probing sweeps to
 a cluster unchanged, and so that what ran can be rerun by hand from the log. A stage
 whose outputs exist is not redone: rerunning the command after an interruption picks
-up where it stopped (arl-train itself resumes a half-trained encoder).
+up where it stopped (arl-train itself resumes a half-trained encoder). The stages are
+planned first (``queue``), so that a run shows its count and time left, and
+``status=true`` what is done and left, without running anything.
 """
 
 from __future__ import annotations
@@ -18,11 +20,13 @@ from omegaconf import DictConfig, OmegaConf
 from arl.config import check_keys
 from arl.experiment.runner import Runner
 from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, probe
+from arl.experiment.status import report as status_report
 from arl.experiment.summary import Summary
 
 log = logging.getLogger("arl.experiment")
 TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
-             "probe", "drive", "report", "out_dir", "dataset_dir", "pretrain_dir", "launcher", "workers", "dry_run"}
+             "probe", "drive", "report", "out_dir", "dataset_dir", "pretrain_dir", "launcher", "workers", "dry_run",
+             "status"}
 # the sections of a recipe that are lists or maps of their own
 PRETRAIN_ROW = {"label", "objective", "dataset"}
 DRIVE = {"traffic", "conditions", "end_to_end"}
@@ -36,13 +40,8 @@ def check_recipe(cfg: DictConfig) -> None:
         check_keys(cfg.drive, DRIVE, "drive.")
 
 
-def run(cfg: DictConfig, out: Path) -> dict:
-    check_recipe(cfg)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    report = Path(cfg.report.dir)
-    summary = None if cfg.dry_run else Summary(out / "summary.json", cfg, report)
-    runner = Runner(out, summary)
+def queue(cfg: DictConfig, runner: Runner) -> None:
+    """The stages that are still to run, in order, into ``runner``."""
     datasets = collect_datasets(cfg, runner)
     test = datasets.get(cfg.test) if cfg.test else None
     results, probes = [], {}
@@ -52,13 +51,28 @@ def run(cfg: DictConfig, out: Path) -> dict:
         results = list(probes.values())
     if cfg.drive:
         results = drive(cfg, encoders, probes, runner)
-    if results and summary is not None:  # the rows' folders in the config's order, which the table keeps
+    if results:  # the rows' folders in the config's order, which the table keeps
         title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
         runner("report", ["arl-report", f"runs=[{','.join(map(str, results))}]", f"title='{title}'",
                           f"name={cfg.name}_{cfg.scale.name}",
-                          f"out_dir={report}"])
-    if summary is None:
+                          f"out_dir={cfg.report.dir}"])
+
+
+def run(cfg: DictConfig, out: Path) -> dict:
+    check_recipe(cfg)
+    runner = Runner(out)
+    queue(cfg, runner)
+    if cfg.status:  # reads the folder, writes nothing
+        print(status_report(cfg.name, out, cfg.scale.name, runner.stages))
+        return {"experiment": cfg.name, "scale": cfg.scale.name, "left": [s.name for s in runner.stages]}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    if cfg.dry_run:
+        runner.dry_run()
         return {"experiment": cfg.name, "scale": cfg.scale.name, "commands": str(runner.log_path)}
+    report = Path(cfg.report.dir)
+    summary = Summary(out / "summary.json", cfg, report)
+    runner.run(summary)
     done = summary.write(finished=True)
     log.info("%s done in %.0f s (%.0f s over all invocations); tables in %s", cfg.name,
              summary.invocation["seconds"], done["seconds"], report)

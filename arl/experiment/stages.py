@@ -30,7 +30,7 @@ def collect_datasets(cfg, run: Runner) -> dict[str, Path]:
         if (path / "manifest.json").exists():
             continue
         run(f"collect {name}", ["arl-collect", f"dataset={name}", f"out_dir={path}", f"workers={cfg.workers}",
-                                "progress=false"])
+                                "progress=true"])
     return paths
 
 
@@ -44,7 +44,8 @@ def labelled_subsets(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, P
         flag = ["--hours", size[:-1]] if size.endswith("h") else ["--fraction", size]
         path = Path(cfg.dataset_dir) / f"{src.name}_labelled_{size}"
         if not (path / "manifest.json").exists():
-            run(f"subset {key}", ["arl", "data", "subset", str(src), *flag, "--out", str(path), "--seed", "0"])
+            run(f"subset {key}", ["arl", "data", "subset", str(src), *flag, "--out", str(path), "--seed", "0",
+                                  "--progress"])
         out[key] = path
     return out
 
@@ -104,7 +105,7 @@ def probe(cfg, encoders: dict[str, Path], labelled: dict[str, Path], test: Path,
                 f"data.train={labels}", f"data.test={test}", f"steps={s.probe_steps[p.mode]}",
                 f"batch_size={s.probe_batch_size}", f"label={row}", f"trainer={s.trainer}",
                 f"data.num_workers={s.loader_workers}", f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}",
-                "progress=false", *_launcher(cfg)])
+                "progress=true", *_launcher(cfg)])
     return rows
 
 
@@ -137,6 +138,6 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
                 f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
                 f"repetitions={cfg.scale.repetitions}",
                 f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
-                "progress=false",
+                "progress=true",
                 *_launcher(cfg)])
     return rows

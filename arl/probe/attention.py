@@ -15,6 +15,7 @@ from torch.nn import functional as F
 from arl.config import ConfigError
 from arl.data.datamodule import ShardDataModule
 from arl.nn.load import load_encoder
+from arl.progress import bar
 
 
 def attention(encoder, images: torch.Tensor, stage: str = "layer3") -> torch.Tensor:
@@ -28,12 +29,13 @@ def attention(encoder, images: torch.Tensor, stage: str = "layer3") -> torch.Ten
         return F.interpolate(a, size=images.shape[-2:], mode="bilinear", align_corners=False)[:, 0]
 
 
-def pick_frames(data: str, n: int) -> dict:
+def pick_frames(data: str, n: int, progress: bool | None = False) -> dict:
     """``n`` central frames spread evenly over the dataset (file order)."""
     dm = ShardDataModule(data, batch_size=256, num_workers=0, shuffle_buffer=0)
     dm.setup()
     stream = dm.stream(data, shuffle=False, drop_last=False)
-    batches = list(stream)
+    batches = list(bar(stream, total=stream.epoch_batches(), desc=f"frames of {Path(data).name}", unit="batch",
+                       enabled=progress))
     images = torch.cat([b["image"] for b in batches])
     keys = [k for b in batches for k in b["key"]]
     idx = np.linspace(0, len(keys) - 1, n).round().astype(int)
@@ -41,13 +43,14 @@ def pick_frames(data: str, n: int) -> dict:
 
 
 def sheet(encoder_ckpts: list[str], data: str, out: str, frames: int = 6, stage: str = "layer3",
-          labels: list[str] | None = None, cmap: str = "inferno", alpha: float = 0.55) -> Path:
+          labels: list[str] | None = None, cmap: str = "inferno", alpha: float = 0.55,
+          progress: bool | None = False) -> Path:
     """One row of input frames, then one row of overlays per encoder; written as PNG."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    picked = pick_frames(data, frames)
+    picked = pick_frames(data, frames, progress)
     rgb = picked["image"].permute(0, 2, 3, 1).numpy()
     labels = labels or [_label(p) for p in encoder_ckpts]
     fig, axes = plt.subplots(len(encoder_ckpts) + 1, frames, figsize=(2.6 * frames, 1.3 * (len(encoder_ckpts) + 1)),
@@ -56,7 +59,7 @@ def sheet(encoder_ckpts: list[str], data: str, out: str, frames: int = 6, stage:
     for j in range(frames):
         axes[0, j].imshow(rgb[j])
         axes[0, j].set_title(picked["key"][j], fontsize=7)
-    for i, ckpt in enumerate(encoder_ckpts, 1):
+    for i, ckpt in enumerate(bar(encoder_ckpts, desc="attention maps", unit="encoder", enabled=progress), 1):
         att = attention(load_encoder(ckpt), picked["image"], stage).numpy()
         for j in range(frames):
             heat = colour(att[j])[..., :3]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from arl.progress import bar
 from arl.report.table import Column, Row
 
 # the paper's row names and order
@@ -45,13 +46,13 @@ def paper_order(labels) -> list[str]:
     return sorted(labels, key=rank)  # sorted() is stable: equal ranks keep the order given
 
 
-def probe_table(folders) -> tuple[list[Row], list[Column]]:
+def probe_table(folders, progress: bool | None = False) -> tuple[list[Row], list[Column]]:
     runs = find_runs(folders)
     if not runs:
         raise FileNotFoundError(f"no arl-probe runs (metrics.json + probe.json) under {', '.join(map(str, folders))}")
     groups: dict[str, list[dict]] = {}
     columns: dict[str, Column] = {}
-    for run in runs:
+    for run in bar(runs, desc="probe runs", unit="run", enabled=progress):
         metrics = json.loads((run / "metrics.json").read_text())
         label = json.loads((run / "probe.json").read_text())["label"]
         flat = {}

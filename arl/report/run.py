@@ -12,7 +12,7 @@ from arl.report.probes import probe_table
 from arl.report.table import to_csv, to_latex, to_markdown
 
 log = logging.getLogger("arl.report")
-TOP_LEVEL = {"stage", "runs", "kind", "title", "name", "out_dir"}
+TOP_LEVEL = {"stage", "runs", "kind", "title", "name", "progress", "out_dir"}
 
 
 def _folders(runs) -> list[str]:
@@ -21,18 +21,18 @@ def _folders(runs) -> list[str]:
     return [s for s in str(runs).split(",") if s]
 
 
-def tables(kind: str, folders: list[str], title: str) -> dict[str, str]:
+def tables(kind: str, folders: list[str], title: str, progress: bool | None = False) -> dict[str, str]:
     """The table in each format: probe runs give Tables 1/2, driving runs Tables 3/4
     (whose markdown adds the mean route completion below the success rates)."""
     if kind == "auto":
         kind = "drive" if any(next(Path(f).rglob("results.json"), None) for f in folders) else "probe"
     if kind == "probe":
-        rows, columns = probe_table(folders)
+        rows, columns = probe_table(folders, progress)
         return {"md": to_markdown(rows, columns, title), "tex": to_latex(rows, columns, title),
                 "csv": to_csv(rows, columns)}
     if kind == "drive":
         from arl.drive.report import driving_table, format_table
-        rows = driving_table(folders)
+        rows = driving_table(folders, progress=progress)
         if not rows:
             raise FileNotFoundError(f"no arl-drive runs (results.json) under {', '.join(folders)}")
         md = format_table(rows, "markdown")
@@ -50,7 +50,7 @@ def run(cfg: DictConfig, out: Path) -> str:
         if not Path(f).exists():
             raise ConfigError(f"runs: {f} does not exist")
     out.mkdir(parents=True, exist_ok=True)
-    written = tables(cfg.kind, folders, cfg.title)
+    written = tables(cfg.kind, folders, cfg.title, None if cfg.progress else False)  # a bar on a terminal
     for ext, text in written.items():
         (out / f"{cfg.name}.{ext}").write_text(text)
     md = written["md"]

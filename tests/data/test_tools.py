@@ -437,3 +437,20 @@ def test_a_dataset_of_an_older_format_version_is_one_line_to_collect_again(clean
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: {old}: dataset format version 1")
     assert "collect it again" in err[0]
+
+
+@pytest.mark.parametrize("tool", ["check", "stats", "subset", "merge", "import-carla"])
+def test_data_tools_show_a_progress_bar_on_stderr_when_asked(clean, tmp_path, capsys, tool):
+    """--progress shows the bar, on stderr (stdout keeps the result); --no-progress, or
+    no terminal (as here), none."""
+    src = str(_carla_source(tmp_path / "carla")) if tool == "import-carla" else str(clean)
+    args = {"check": [], "stats": [], "subset": ["--fraction", "0.5"], "merge": [], "import-carla": []}[tool]
+    runs = []
+    for flag in ("--progress", "--no-progress", None):
+        out = ["--out", str(tmp_path / f"out{len(runs)}")] if tool in ("subset", "merge", "import-carla") else []
+        assert _cli("data", tool, src, *args, *out, *([flag] if flag else [])) == 0
+        runs.append(capsys.readouterr())
+    unit = "episode" if tool == "import-carla" else "frame"
+    assert f"{unit}/s]" in runs[0].err and "%|" in runs[0].err
+    assert "%|" not in runs[0].out and runs[0].out == runs[1].out.replace("out1", "out0")
+    assert runs[1].err == runs[2].err == ""

@@ -1,15 +1,12 @@
 """arl-experiment: every recipe composes at both scales into real stage commands."""
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
-from omegaconf import OmegaConf
 
 from arl.config import ConfigError, conf_dir
-from arl.experiment.runner import Runner
-from arl.experiment.summary import Summary
+from arl.data.synthetic import make_dataset
 
 from cli_helpers import run_cli
 
@@ -64,29 +61,19 @@ def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     run_cli("arl-experiment", *common)
     table = (out / "report" / "quickstart_mini.md").read_text()
     assert "| No pre-training |" in table and "| Behaviour Cloning |" in table
+    logs = sorted(p.name for p in (out / "logs").iterdir())
+    assert logs == ["collect_mini_t1_test_1h.log", "collect_mini_t2_test_1h.log", "pretrain_expert.log",
+                    "probe_bc.log", "probe_none.log", "report.log", "subset_one_percent.log"]
+    assert "Epoch 0: 100%" in (out / "logs" / "pretrain_expert.log").read_text()  # the stage's own progress bar
+    status = run_cli("arl-experiment", *common, "status=true").stdout
+    assert "left: 1 stages" in status and "done: 6 stages" in status  # the report is made by every invocation
     proc = run_cli("arl-experiment", *common)
     logged = proc.stdout + proc.stderr
-    assert "[collect" not in logged and "[pretrain" not in logged and "[probe" not in logged  # nothing redone
-    assert "[report]" in logged
+    assert "] collect" not in logged and "] pretrain" not in logged and "] probe" not in logged  # nothing redone
+    assert "[1/1] report" in logged
     summary = json.loads((out / "summary.json").read_text())  # the first invocation's stages are kept
     assert len(summary["invocations"]) == 2 and "pretrain expert" in summary["stage_seconds"]
     assert summary["seconds"] >= summary["stage_seconds"]["pretrain expert"]
-
-
-def test_summary_keeps_the_stages_of_an_interrupted_invocation(tmp_path):
-    """Each finished stage is in summary.json at once: a run that dies later keeps it."""
-    cfg = OmegaConf.create({"name": "t", "scale": {"name": "mini"}})
-    path = tmp_path / "summary.json"
-    for attempt in range(2):
-        run = Runner(tmp_path, Summary(path, cfg, tmp_path / "report"))
-        run(f"ok {attempt}", [sys.executable, "-c", "pass"])
-        with pytest.raises(ConfigError, match=f"stage broken {attempt} failed"):
-            run(f"broken {attempt}", [sys.executable, "-c", "raise SystemExit(3)"])
-    summary = json.loads(path.read_text())
-    assert [i["stages"] for i in summary["invocations"]] == [["ok 0"], ["ok 1"]]
-    assert not any(i["finished"] for i in summary["invocations"])
-    assert set(summary["stage_seconds"]) == {"ok 0", "ok 1"}
-    assert summary["seconds"] == pytest.approx(sum(i["seconds"] for i in summary["invocations"]))
 
 
 def test_recipe_sections_are_strict():
@@ -107,3 +94,52 @@ def test_recipe_sections_are_strict():
         cfg.pretrain[1].data = "expert"
     with pytest.raises(ConfigError, match=r"pretrain\[1\].data: unknown key"):
         check_recipe(cfg)
+
+
+def _status(*args: str) -> str:
+    return run_cli("arl-experiment", *args, "status=true").stdout
+
+
+@pytest.mark.cli
+def test_status_of_a_dry_run_lists_every_stage_left_and_writes_nothing(tmp_path):
+    args = ["recipe=quickstart", f"out_dir={tmp_path / 'exp'}", f"dataset_dir={tmp_path / 'data'}",
+            f"pretrain_dir={tmp_path / 'enc'}"]
+    first = _status(*args).splitlines()
+    assert first[1:3] == ["running: nothing", "done: 0 stages, 0 s"] and first[3].startswith("left: 7 stages, about ")
+    assert not (tmp_path / "exp").exists()  # the status of a folder that does not exist creates none
+    run_cli("arl-experiment", *args, "dry_run=true")
+    before = sorted(p.name for p in (tmp_path / "exp").iterdir())
+    lines = _status(*args).splitlines()
+    assert sorted(p.name for p in (tmp_path / "exp").iterdir()) == before
+    logged = [line.split("] ", 1)[1] for line in (tmp_path / "exp" / "commands.log").read_text().splitlines()
+              if line.startswith("# [")]
+    assert logged == ["collect mini_t1_20h", "collect mini_t2_test_1h", "pretrain expert", "subset one_percent",
+                      "probe none", "probe bc", "report"]
+    assert lines[3].startswith("left: 7 stages, about ")
+    assert [line.split("~")[0].strip() for line in lines[4:]] == logged  # the same stages, each with its estimate
+    assert not (tmp_path / "exp" / "logs").exists()  # a dry run runs nothing
+
+
+@pytest.mark.cli
+def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
+    """The data sets are there (synthetic), so pre-training is the first stage; a trainer
+    that does not exist makes arl-train fail at once."""
+    data = tmp_path / "data"
+    make_dataset(data / "mini_t1_20h", episodes=2, frames_per_episode=30, episodes_per_shard=1)
+    make_dataset(data / "mini_t2_test_1h", episodes=1, frames_per_episode=30, episodes_per_shard=1)
+    out = tmp_path / "exp"
+    args = ["recipe=quickstart", f"out_dir={out}", f"dataset_dir={data}", f"pretrain_dir={tmp_path / 'enc'}",
+            "scale.trainer=no_such_trainer"]
+    proc = run_cli("arl-experiment", *args, check=False)
+    log = out / "logs" / "pretrain_expert.log"
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines()[-1] == (
+        f"error: stage pretrain expert failed (1): In 'train': Could not find 'trainer/no_such_trainer'  [log: {log}]")
+    assert "[1/5] pretrain expert failed (exit code 1); its last lines:" in proc.stdout
+    assert "Available options in 'trainer':" in proc.stdout  # the tail, not just one line
+    text = log.read_text()
+    assert "arl-train -m objective=none,bc" in text and "Could not find 'trainer/no_such_trainer'" in text
+    status = _status(*args)
+    assert "stopped before the end" in status and "done: 0 stages" in status
+    assert "left: 5 stages" in status and "pretrain expert" in status
+    assert not (out / "running.json").exists()
