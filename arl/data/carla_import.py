@@ -4,8 +4,8 @@ Data collected with the original CARLA tooling (one folder per episode, a measur
 JSON and three PNGs per frame) becomes a contract dataset folder, so that the paper's
 own recordings can be compared with ours by the same training and probing code.
 800x600 camera images get the original's crop (rows 65..460) and are resized to 88x200.
-The relative angle and the steering keep their sign: arl's psi is the original's (the
-angle to the route point ahead, > 0 when it lies right of the nose; arl.sim.scene).
+The relative angle and the steering keep their sign: arl's signs are the original's
+(docs/conventions.md).
 The measurements' other keys go to ``labels`` as they are, so a plugin can learn them.
 """
 

@@ -38,7 +38,7 @@ _META_SET, _ACTION_SET, _AFFORDANCE_SET = set(META_KEYS), set(ACTION_KEYS), set(
 
 
 def regime(psi: float, split_rad: float = REGIME_SPLIT_RAD) -> str:
-    """The regime of a ground-truth psi (> 0 when the route ahead lies right of the nose)."""
+    """The regime of a ground-truth psi (docs/conventions.md)."""
     return "left" if psi < -split_rad else "right" if psi > split_rad else "straight"
 
 

@@ -152,10 +152,9 @@ def pair_frames(frames: Iterator[dict], offset: int) -> Iterator[tuple[dict, dic
 
 
 def view(fr: dict, cam: str) -> dict:
-    """The frame as seen from ``cam``. A camera yawed right (yaw > 0) sees the route point
-    ahead, and the lane direction, further left: the angles the car sees (> 0 to the
-    right, arl.sim.scene) drop by its yaw, and the steering gets the original's
-    correction back towards the route, with the same sign."""
+    """The frame as seen from ``cam``: its angles and steering as docs/conventions.md
+    says a lateral view's are (shifted by the camera's yaw; the original's steering
+    correction back towards the route)."""
     steer, throttle, brake = fr["action"]
     yaw = CAMERA_YAW_DEG[cam]
     psi = float(fr["affordances"]["relative_angle"])

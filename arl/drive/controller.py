@@ -1,8 +1,8 @@
 """The paper's affordance controller (appendix "Controller"), with our own gains.
 
 Steering sees nothing but psi, the angle from the car's heading to the route point a
-look-ahead distance L ahead (5 m; > 0 when it lies right of the nose, the sign of
-steer). Steering psi to zero is a pursuit of that point: an offset from the lane centre
+look-ahead distance L ahead (5 m; signs in docs/conventions.md: psi's is steer's).
+Steering psi to zero is a pursuit of that point: an offset from the lane centre
 turns up in psi (a car 0.5 m left of the centre line has psi = atan(0.5 / L)), so P
 alone holds the lane on straights, and in a bend of radius R the point ahead lies
 L / (2R) off the nose, which a P gain near pure pursuit's, 2 * wheelbase / L per rad

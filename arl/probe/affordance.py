@@ -111,8 +111,8 @@ def f1_positive(target: torch.Tensor, prediction: torch.Tensor) -> float | None:
 
 def angle_mae_split(target: torch.Tensor, prediction: torch.Tensor, split_rad: float = REGIME_SPLIT_RAD) -> dict:
     """MAE in degrees overall and by the ground truth's regime, as the paper splits it:
-    left psi < -split, right psi > split, straight between (psi > 0 when the route ahead
-    lies right of the nose, arl.sim.scene; arl.data.format.regime says the same)."""
+    left psi < -split, right psi > split, straight between (docs/conventions.md;
+    arl.data.format.regime says the same)."""
     err = (prediction.double() - target.double()).abs() * (180.0 / math.pi)
     parts = {"left": target < -split_rad, "straight": target.abs() <= split_rad, "right": target > split_rad}
     out = {name: (float(err[m].mean()) if m.any() else float("nan")) for name, m in parts.items()}

@@ -3,7 +3,7 @@
 The functions are pure (arrays in, numbers out) so that each definition can be tested
 on a hand-built scene, independently of traffic. Distances are between object centres,
 as in the original CARLA code; "ahead within N deg" is the angle between the ego's
-heading and the direction to the object. Frames and signs: arl.sim.scene.
+heading and the direction to the object. Frames and signs: docs/conventions.md.
 
 Each hazard is one distance label read at 10 m: the nearest walker (vehicle, light)
 that the hazard's rule sees, looked for out to ``RANGE_M``, so that ``labels`` in
@@ -34,15 +34,15 @@ def wrap(angle):
 
 
 def lane_angle(lane_yaw, car_yaw):
-    """The angle from the car's heading to the lane direction: > 0 when the lane points
-    right of the nose (as the nose points left of the lane). Works on arrays too."""
+    """The angle from the car's heading to the lane direction (its sign:
+    docs/conventions.md). Works on arrays too."""
     return wrap(car_yaw - lane_yaw)
 
 
 def relative_angle(ego, target_x: float, target_y: float) -> float:
     """psi: the angle from the car's heading to the route point ``(target_x, target_y)``
-    a look-ahead distance ahead, > 0 when it lies right of the nose, as the original
-    CARLA code computed it towards its next route waypoint. Unlike the angle to the lane
+    a look-ahead distance ahead (its sign: docs/conventions.md), as the original CARLA
+    code computed it towards its next route waypoint. Unlike the angle to the lane
     direction it answers to the car's offset from the lane centre (a car left of the
     centre line and parallel to it has psi > 0), so a controller steering psi to 0
     holds the lane, and one fed a biased psi settles beside the centre line."""

@@ -2,21 +2,9 @@
 
 The world (towns, traffic, pedestrians, lights, the ego) and the sensors (cameras, bev)
 are written and tested separately; they meet only through these two plain-array
-records. Everything is in one right-handed world frame: x east, y north, metres; yaw
-counter-clockwise from +x, radians. Arrays are numpy, one row per object, so that a
-renderer can vectorise over objects and a world can fill them without Python loops.
-
-Sign conventions used everywhere in ARL (they follow CARLA's, which the paper used):
-- steer > 0 turns the car to the right;
-- an angle the car sees ("the angle to X") is measured from the car's heading to X and
-  is > 0 when X lies to the right of the nose, the sign of the steer that turns towards
-  it: the relative heading angle psi is the angle to the route point a look-ahead
-  distance ahead (> 0 when the car is left of the lane centre, or a right bend is
-  ahead), ``lane_angle`` the angle to the lane direction;
-- a lateral offset from a lane centre line is > 0 to the right of it;
-- a camera yaw > 0 looks to the right (the contract's lateral cameras are -30/+30 deg).
-The ego ``pose`` label holds (x, y, yaw) in the world frame above, so that its yaw is
-counter-clockwise while the angles the car sees are clockwise.
+records, in the town frame of docs/conventions.md (which also has every sign, unit and
+camera mount). Arrays are numpy, one row per object, so that a renderer can vectorise
+over objects and a world can fill them without Python loops.
 """
 
 from __future__ import annotations

@@ -285,8 +285,8 @@ class World:
 
     def _labels(self, hit: dict) -> dict:
         """The four affordances, speed, command and collision, and every other label the
-        world knows (meta.json keeps those under ``labels``; frames and signs in
-        arl.sim.scene). Distances are in metres, null (None) when nothing is within
+        world knows (meta.json keeps those under ``labels``; frames, signs and units in
+        docs/conventions.md). A distance is null (None) when nothing is within
         ``labels.RANGE_M``; ``lane`` is -1 and ``lane_offset`` null off every lane."""
         car, t, rm, p = self.car, self.traffic, self.rm, self.peds
         ego = (car.x, car.y, car.yaw)

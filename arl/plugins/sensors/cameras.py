@@ -1,9 +1,8 @@
 """The three RGB cameras of the paper's data collection, as ``arl.sensors`` plugins.
 
-Each is the reference 800x600, 100 deg camera after the dataset's crop (rows 65..460)
-and resize to 88x200, pitched 15 deg down, 2.0 m ahead of the ego centre and 1.4 m up;
-the lateral ones are yawed 30 deg (yaw > 0 looks right). Rendering is pure numpy and
-deterministic: the same StaticScene, FrameState and weather give the same pixels.
+Their crop, size, field of view, mount and yaws are the reference's, as
+docs/conventions.md lists them. Rendering is pure numpy and deterministic: the same
+StaticScene, FrameState and weather give the same pixels.
 """
 
 from __future__ import annotations
