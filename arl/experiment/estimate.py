@@ -68,11 +68,12 @@ def stage_size(stage: str, cmd: list[str]) -> Size:
         return Size(kind, preset_frames(Path(cmd[3]).name) or 0.0)
     if kind == "pretrain":
         return Size(kind, float(args.get("trainer.max_steps", 0)) * float(args.get("data.batch_size", 0))
-                    * _count(args.get("objective", "")))
+                    * _count(args.get("objective", "")) * _count(args.get("seed", "0")))
     if kind == "probe":
         return Size(f"probe {args.get('mode', 'linear')}", float(args.get("steps", 0)) * _count(args.get("seed", "0")))
     if kind == "drive":
-        weathers = len(WEATHER_SETS.get(args.get("weather", ""), ("one",)))
+        weathers = 1 if args.get("weathers_per_route") == "one" else len(WEATHER_SETS.get(args.get("weather", ""),
+                                                                                              ("one",)))
         return Size(kind, float(args.get("routes", 25)) * _count(args.get("traffic", "")) * weathers
                     * float(args.get("repetitions", 1)))
     return Size(kind, 1.0)

@@ -109,8 +109,9 @@ def report(name: str, out: Path, scale: str, stages: list) -> str:
     estimates = Estimates(stage_records(out, scale))
     expected = [estimates.seconds(s.name, stage_size(s.name, s.cmd)) for s in stages]
     lines.append(f"left: {len(stages)} stages, about {duration(sum(expected))}" + (":" if stages else ""))
-    lines += [f"  {s.name:<{width}}  ~{duration(e)}" + ("  (running)" if s.name == current else "")
-              for s, e in zip(stages, expected)]
+    lines += [f"  {s.name:<{width}}  ~{duration(e)}" + ("  (running)" if s.name == current else
+                                                       "  (made again by every run)" if s.name.startswith("report")
+                                                       else "") for s, e in zip(stages, expected)]
     if not stages and summary.get("report"):
         lines.append(f"tables in {summary['report']}")
     return "\n".join(lines)

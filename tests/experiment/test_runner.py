@@ -85,12 +85,13 @@ def test_stage_sizes_come_from_their_commands():
     assert stage_size("collect mini_t1_20h", ["arl-collect", "dataset=mini_t1_20h"]) == Size("collect", 2400)
     assert stage_size("subset one_percent", ["arl", "data", "subset", "data/mini_t1_20h", "--fraction", "0.2"]) \
         == Size("subset", 2400)
-    train = ["arl-train", "-m", "objective=none,bc,inverse", "trainer.max_steps=300", "data.batch_size=64"]
-    assert stage_size("pretrain expert", train) == Size("pretrain", 3 * 300 * 64)
+    train = ["arl-train", "-m", "objective=none,bc,inverse", "seed=0,1", "trainer.max_steps=300", "data.batch_size=64"]
+    assert stage_size("pretrain expert", train) == Size("pretrain", 3 * 2 * 300 * 64)
     assert stage_size("probe bc", ["arl-probe", "-m", "seed=0,1,2", "mode=finetune", "steps=300"]) \
         == Size("probe finetune", 900)
     drive = ["arl-drive", "-m", "traffic=empty,regular,dense", "weather=new", "routes=10", "repetitions=1"]
     assert stage_size("drive bc town02 new", drive) == Size("drive", 3 * 10 * 2)
+    assert stage_size("drive bc town02 new", [*drive, "weathers_per_route=one"]) == Size("drive", 3 * 10)
 
 
 def test_estimates_use_the_same_stage_then_its_kind_then_defaults(tmp_path):
