@@ -205,7 +205,8 @@ def psi_finding(table1: dict[str, list[dict]]) -> Finding:
                 "the action-based pre-training is mostly beneficial to help on reliably estimating the vehicle's "
                 "relative angle with respect to the road ... ST-DIM ... results on very poorly relative angle "
                 "estimations", "Table 1 (linear probes, test in town02)")
-    f.comparisons = [probe_comparison(table1, "relative_angle.regimes", a, b) for a in ACTION for b in ("none", "stdim")]
+    f.comparisons = [probe_comparison(table1, "relative_angle.regimes", a, b)
+                     for a in ACTION for b in ("none", "stdim")]
     f.note = "ψ: the mean MAE (degrees) of the left, straight and right regimes of each run."
     return f
 

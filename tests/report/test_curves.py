@@ -10,7 +10,8 @@ from cli_helpers import run_cli
 
 def train_run(folder, objective: str, seed: int, loss, steps: int = 400, resumed_at: int | None = None):
     folder.mkdir(parents=True)
-    (folder / "config.yaml").write_text(f"objective: {{name: {objective}}}\nseed: {seed}\ndata: {{train: data/cpu_t1_50h}}\n")
+    (folder / "config.yaml").write_text(f"objective: {{name: {objective}}}\nseed: {seed}\n"
+                                        "data: {train: data/cpu_t1_50h}\n")
     versions = [range(0, steps, 10)] if resumed_at is None else [range(0, resumed_at, 10), range(resumed_at, steps, 10)]
     for v, span in enumerate(versions):
         (folder / "logs" / f"version_{v}").mkdir(parents=True)
