@@ -64,14 +64,14 @@ def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     assert "| No pre-training |" in table and "| Behaviour Cloning |" in table
     logs = sorted(p.name for p in (out / "logs").iterdir())
     assert logs == ["collect_mini_t1_test_1h.log", "collect_mini_t2_test_1h.log", "pretrain_expert.log",
-                    "probe_bc.log", "probe_none.log", "report.log", "subset_one_percent.log"]
+                    "probe_bc.log", "probe_none.log", "report.log", "report_loss.log", "subset_one_percent.log"]
     assert "Epoch 0: 100%" in (out / "logs" / "pretrain_expert.log").read_text()  # the stage's own progress bar
     status = run_cli("arl-experiment", *common, "status=true").stdout
-    assert "left: 1 stages" in status and "done: 6 stages" in status  # the report is made by every invocation
+    assert "left: 2 stages" in status and "done: 6 stages" in status  # the reports are made by every invocation
     proc = run_cli("arl-experiment", *common)
     logged = proc.stdout + proc.stderr
     assert "] collect" not in logged and "] pretrain" not in logged and "] probe" not in logged  # nothing redone
-    assert "[1/1] report" in logged
+    assert "[1/2] report" in logged and "[2/2] report loss" in logged
     summary = json.loads((out / "summary.json").read_text())  # the first invocation's stages are kept
     assert len(summary["invocations"]) == 2 and "pretrain expert" in summary["stage_seconds"]
     assert summary["seconds"] >= summary["stage_seconds"]["pretrain expert"]
@@ -106,7 +106,7 @@ def test_status_of_a_dry_run_lists_every_stage_left_and_writes_nothing(tmp_path)
     args = ["recipe=quickstart", f"out_dir={tmp_path / 'exp'}", f"dataset_dir={tmp_path / 'data'}",
             f"pretrain_dir={tmp_path / 'enc'}"]
     first = _status(*args).splitlines()
-    assert first[1:3] == ["running: nothing", "done: 0 stages, 0 s"] and first[3].startswith("left: 7 stages, about ")
+    assert first[1:3] == ["running: nothing", "done: 0 stages, 0 s"] and first[3].startswith("left: 8 stages, about ")
     assert not (tmp_path / "exp").exists()  # the status of a folder that does not exist creates none
     run_cli("arl-experiment", *args, "dry_run=true")
     before = sorted(p.name for p in (tmp_path / "exp").iterdir())
@@ -115,8 +115,8 @@ def test_status_of_a_dry_run_lists_every_stage_left_and_writes_nothing(tmp_path)
     logged = [line.split("] ", 1)[1] for line in (tmp_path / "exp" / "commands.log").read_text().splitlines()
               if line.startswith("# [")]
     assert logged == ["collect mini_t1_20h", "collect mini_t2_test_1h", "pretrain expert", "subset one_percent",
-                      "probe none", "probe bc", "report"]
-    assert lines[3].startswith("left: 7 stages, about ")
+                      "probe none", "probe bc", "report", "report loss"]
+    assert lines[3].startswith("left: 8 stages, about ")
     assert [line.split("~")[0].strip() for line in lines[4:]] == logged  # the same stages, each with its estimate
     assert not (tmp_path / "exp" / "logs").exists()  # a dry run runs nothing
 
@@ -136,11 +136,11 @@ def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines()[-1] == (
         f"error: stage pretrain expert failed (1): In 'train': Could not find 'trainer/no_such_trainer'  [log: {log}]")
-    assert "[1/5] pretrain expert failed (exit code 1); its last lines:" in proc.stdout
+    assert "[1/6] pretrain expert failed (exit code 1); its last lines:" in proc.stdout
     assert "Available options in 'trainer':" in proc.stdout  # the tail, not just one line
     text = log.read_text()
     assert "arl-train -m objective=none,bc" in text and "Could not find 'trainer/no_such_trainer'" in text
     status = _status(*args)
     assert "stopped before the end" in status and "done: 0 stages" in status
-    assert "left: 5 stages" in status and "pretrain expert" in status
+    assert "left: 6 stages" in status and "pretrain expert" in status
     assert not (out / "running.json").exists()
