@@ -57,7 +57,7 @@ def test_experiment_keys_are_strict(tmp_path):
 def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     out, data = tmp_path / "exp", tmp_path / "data"
     common = ["recipe=quickstart", f"out_dir={out}", f"dataset_dir={data}", f"pretrain_dir={tmp_path / 'enc'}",
-              "scale.pretrain_steps=20",
+              "scale.pretrain_steps=50",  # one logged training loss (every 50 steps) for the loss curves
               "scale.probe_steps.linear=200", "datasets.expert=t1_test_1h", "scale.cameras=[central]"]
     run_cli("arl-experiment", *common)
     table = (out / "report" / "quickstart_mini.md").read_text()
