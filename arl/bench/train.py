@@ -34,12 +34,14 @@ from omegaconf import open_dict
 from arl.bench.commands import failure, run_logged
 from arl.bench.steps import StepWindows, Windows, images_in
 from arl.config import build_plugin, conf_dir
-from arl.data.format import IMAGE_SIZE
 from arl.nn.compile import compile_encoder, compile_mode
+from arl.sim.sensor import CENTRAL, sensor_spec
 
 
 def _frames(batch_size: int, g: torch.Generator, device: str) -> dict:
-    return {"image": torch.randint(0, 255, (batch_size, 3, *IMAGE_SIZE), dtype=torch.uint8, generator=g).to(device),
+    height, width, channels = sensor_spec(CENTRAL).shape
+    return {"image": torch.randint(0, 255, (batch_size, channels, height, width), dtype=torch.uint8,
+                                   generator=g).to(device),
             "speed": torch.rand(batch_size, generator=g).to(device) * 8,
             "command": torch.randint(0, 4, (batch_size,), generator=g).to(device),
             "action": torch.rand(batch_size, 3, generator=g).to(device),

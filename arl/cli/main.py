@@ -11,17 +11,9 @@ from arl.cli.errors import friendly_errors
 
 
 def _plugins(args) -> None:
-    from arl.registry import GROUPS, registry
+    from arl.cli.plugins import run
 
-    groups = [registry(args.group).group] if args.group else list(GROUPS)
-    for group in groups:
-        print(f"{group}:")
-        rows = registry(group).describe()
-        if not rows:
-            print("  (none installed)")
-        width = max((len(r["name"]) for r in rows), default=0)
-        for r in rows:
-            print(f"  {r['name']:<{width}}  [{r['distribution']}]  {r['description']}")
+    run(args)
 
 
 def _data_synth(args) -> None:
@@ -71,7 +63,7 @@ def _data_subset(args) -> None:
     from arl.data.subset import make_subset
 
     m = make_subset(args.data, args.out, fraction=args.fraction, hours=args.hours, seed=args.seed,
-                    window=args.window, sigma=args.sigma, progress=args.progress)
+                    window=args.window, sigma=args.sigma, oversample=args.oversample, progress=args.progress)
     print(f"wrote {m['frames']} frames ({m['hours']:.3f} h) in {m['config']['windows']} windows of "
           f"{m['episodes']} episodes to {args.out}")
 
@@ -119,8 +111,13 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="arl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
-    pl = sub.add_parser("plugins", help="list installed plugins by group")
+    pl = sub.add_parser("plugins", help="list installed plugins by group (importing none of them)",
+                        epilog="arl plugins --test NAME -- -x -k sensor: arguments after -- go to pytest")
     pl.add_argument("group", nargs="?", help="one group, e.g. objectives or arl.encoders")
+    pl.add_argument("--check", action="store_true",
+                    help="import every plugin and check it against its group's contract; exit 1 naming each broken one")
+    pl.add_argument("--test", metavar="NAME",
+                    help="run the plugin test kit (arl.testing) on the plugins of distribution NAME (or plugin NAME)")
     pl.set_defaults(func=_plugins)
 
     add_bench_parser(sub)
@@ -172,7 +169,8 @@ def parser() -> argparse.ArgumentParser:
     _progress_flag(stats)
     stats.set_defaults(func=_data_stats)
 
-    subset = dsub.add_parser("subset", help="a labelled subset of contiguous clips, heading angle ~ Gaussian")
+    subset = dsub.add_parser("subset", help="a labelled subset of contiguous clips, heading angle ~ Gaussian, "
+                                            "positives of every hazard kept")
     subset.add_argument("data")
     size = subset.add_mutually_exclusive_group(required=True)
     size.add_argument("--fraction", type=float, help="of the source frames, e.g. 0.01")
@@ -181,6 +179,9 @@ def parser() -> argparse.ArgumentParser:
     subset.add_argument("--seed", type=int, default=0)
     subset.add_argument("--window", type=int, default=30, help="frames per clip")
     subset.add_argument("--sigma", type=float, help="target std of the angle in rad (default: the data's)")
+    subset.add_argument("--oversample", type=float, default=1.0, metavar="F",
+                        help="positives of every binary affordance at F times their share of the source "
+                             "(default 1: in proportion)")
     _progress_flag(subset)
     subset.set_defaults(func=_data_subset)
 
@@ -206,7 +207,13 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> None:
-    args = parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    cut = argv.index("--") if "--" in argv else len(argv)  # what follows goes to pytest (plugins --test)
+    p = parser()
+    args = p.parse_args(argv[:cut])
+    args.pytest_args = argv[cut + 1:]
+    if cut < len(argv) and not getattr(args, "test", None):
+        p.error("arguments after -- are pytest's, for arl plugins --test NAME only")
     with friendly_errors():
         args.func(args)
 

@@ -6,7 +6,6 @@ folder right after collection (or a copy) names all problems at once, per file.
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,14 +14,10 @@ import simplejpeg
 
 from arl.progress import bar
 
-from .format import (BINARY_AFFORDANCES, CAMERAS, COMMANDS, IMAGE_SIZE,
-                     DatasetError, read_manifest)
-from .scan import sample_meta, shard_samples
-from .writer import sha256_of
-
-_RANGES = {"action.steer": (-1.0, 1.0), "action.throttle": (0.0, 1.0), "action.brake": (0.0, 1.0),
-           "affordances.relative_angle": (-math.pi, math.pi), "speed": (0.0, math.inf),
-           "time_s": (0.0, math.inf)}
+from .format import DatasetError, read_manifest
+from .scan import sample_meta, shard_samples, shard_sha256
+from .sensors import dataset_sensors
+from .values import is_index, value_problems
 
 
 @dataclass(frozen=True)
@@ -40,46 +35,12 @@ class Problem:
         return cls(file, problem)
 
 
-def _get(meta: dict, dotted: str):
-    for part in dotted.split("."):
-        meta = meta[part]
-    return meta
-
-
-def _is_index(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
-
-
-def value_problems(meta: dict) -> list[str]:
-    """Contract values out of their range (keys are known to be present)."""
+def sensor_problems(raw: dict, sensors: dict) -> list[str]:
+    """Members the manifest's sensors promise, of the shape each was collected with
+    (``sensors``: name -> SensorSpec, or None for one that nothing describes)."""
     out = []
-    for key, (lo, hi) in _RANGES.items():
-        v = _get(meta, key)
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            out.append(f"{key} is {v!r}, not a number")
-        elif not lo <= v <= hi:
-            out.append(f"{key} = {v} is outside [{lo:g}, {hi:g}]")
-    for key in ("episode", "frame"):
-        if not _is_index(meta[key]):
-            out.append(f"{key} is {meta[key]!r}, not an integer >= 0")
-    if not isinstance(meta["collision"], bool):
-        out.append(f"collision is {meta['collision']!r}, not true or false")
-    for key in BINARY_AFFORDANCES:
-        v = meta["affordances"][key]
-        if v not in (0, 1):
-            out.append(f"affordances.{key} = {v!r} is not 0 or 1")
-    if not isinstance(meta["labels"], dict):
-        out.append(f"labels is {meta['labels']!r}, not an object")
-    if meta["command"] not in COMMANDS:
-        out.append(f"command '{meta['command']}' is not one of {', '.join(COMMANDS)}")
-    return out
-
-
-def sensor_problems(raw: dict, sensors: list[str]) -> list[str]:
-    """Members the manifest's sensors promise, and camera images of the contract's size."""
-    out = []
-    for sensor in sensors:
-        if sensor not in CAMERAS:
+    for sensor, spec in sensors.items():
+        if spec is None:
             if not any(ext.split(".")[0] == sensor for ext in raw if not ext.startswith("__")):
                 out.append(f"no member for sensor '{sensor}'")
             continue
@@ -92,8 +53,8 @@ def sensor_problems(raw: dict, sensors: list[str]) -> list[str]:
         except ValueError as exc:
             out.append(f"{member} is not a readable JPEG ({exc})")
             continue
-        if shape[:2] != IMAGE_SIZE:
-            out.append(f"{member} is {shape[1]}x{shape[0]} pixels, not {IMAGE_SIZE[1]}x{IMAGE_SIZE[0]}")
+        if shape != spec.shape:
+            out.append(f"{member} has shape {shape}, not the {spec.shape} of sensor '{sensor}'")
     return out
 
 
@@ -128,12 +89,16 @@ class _Episodes:
         return problem
 
 
-def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episodes: _Episodes,
+def _check_shard(path: Path, entry: dict, sensors: dict, keys: dict, episodes: _Episodes,
                  problems: list[Problem]) -> tuple[int, set] | None:
     """Problems of one shard; its frame count and episode numbers, None if unreadable."""
     name = str(path)
-    if sha256_of(path) != entry.get("sha256"):
-        problems.append(Problem(name, "sha256 differs from manifest.json (changed or damaged after writing)"))
+    try:
+        if shard_sha256(path) != entry.get("sha256"):
+            problems.append(Problem(name, "sha256 differs from manifest.json (changed or damaged after writing)"))
+    except DatasetError as exc:  # unreadable: nothing more to learn from it
+        problems.append(Problem.from_error(exc))
+        return None
     frames, seen = 0, set()
     episodes.start_shard()
     try:
@@ -144,13 +109,13 @@ def _check_shard(path: Path, entry: dict, sensors: list[str], keys: dict, episod
                 problems.append(Problem(name, f"sample '{key}': key is not unique (also in {keys[key]})"))
             keys.setdefault(key, name)
             try:
-                meta = sample_meta(raw, path)
+                meta = sample_meta(raw, path, values=False)
             except DatasetError as exc:
                 problems.append(Problem.from_error(exc))
                 continue
             where = f"sample '{key}': "
             problems += [Problem(name, where + p) for p in value_problems(meta) + sensor_problems(raw, sensors)]
-            if _is_index(meta["episode"]) and _is_index(meta["frame"]):
+            if is_index(meta["episode"]) and is_index(meta["frame"]):
                 seen.add(meta["episode"])
                 order = episodes.see(meta["episode"], meta["frame"], name)
                 if order:
@@ -178,11 +143,11 @@ def check_dataset(folder: str | Path, progress: bool | None = False) -> list[Pro
                  for p in sorted(folder.glob("*.tar")) if p.name not in listed]
     keys: dict[str, str] = {}
     episodes = _Episodes()
+    sensors = dataset_sensors(manifest)
     read = []
     with bar(total=manifest.get("frames"), desc=f"check {folder.name}", unit="frame", enabled=progress) as frames:
         for entry in manifest["shards"]:
-            read.append(_check_shard(folder / entry["name"], entry, manifest.get("sensors", ["central"]),
-                                     keys, episodes, problems))
+            read.append(_check_shard(folder / entry["name"], entry, sensors, keys, episodes, problems))
             frames.update(entry.get("frames", 0))
     if None in read:
         return problems

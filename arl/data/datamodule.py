@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+from dataclasses import replace
 from pathlib import Path
 
 import lightning as L
 import torch
 
-from .format import CAMERAS, DatasetError, read_manifest
+from arl.sim.sensor import CENTRAL
+
+from .format import DatasetError, read_manifest
 from .jpeg import check_decode, decode_batch
 from .pipeline import ShardStream, StreamSpec, shard_urls
+from .sensors import stream_sensors
 
 #: loader workers that ``num_workers: auto`` starts per GPU, at most (at an estimated 2,000 images/s
 #: each, 12 decode more than a GPU trains on); each rank's main process keeps a core
@@ -33,6 +37,21 @@ class SharedEpoch(torch.utils.data.IterableDataset):
     def __iter__(self):
         self.stream.epoch = self.epoch.value
         return iter(self.stream)
+
+
+def outlive_first_sigterm(worker_id: int) -> None:
+    """A loader worker's first SIGTERM is left to the trainer. A pre-empted job gets one
+    in every process (SLURM, a terminal's process group); workers dying of it would end
+    training with a traceback in mid-step, before the trainer could save where it got
+    to. The trainer saves, stops and ends its workers itself; a second SIGTERM (the
+    parent ending a worker that does not stop) ends the worker at once."""
+    import os
+    import signal
+
+    def handler(signum, frame):
+        signal.signal(signal.SIGTERM, lambda *_: os._exit(128 + signal.SIGTERM))
+
+    signal.signal(signal.SIGTERM, handler)
 
 
 class EpochLoader:
@@ -72,7 +91,8 @@ class EpochLoader:
             self._loader = torch.utils.data.DataLoader(
                 self._shared, batch_size=None, num_workers=self.num_workers,
                 pin_memory=self.pin_memory, prefetch_factor=4 if self.num_workers else None,
-                persistent_workers=self.num_workers > 0)
+                persistent_workers=self.num_workers > 0,
+                worker_init_fn=outlive_first_sigterm if self.num_workers else None)
         for i, batch in enumerate(self._loader):
             if i >= self.length:
                 break
@@ -101,21 +121,22 @@ def auto_workers(on_gpu: bool, ranks: int = 1) -> int:
 class ShardDataModule(L.LightningDataModule):
     """Frames (``pairs=False``) or within-episode (t, t+k) pairs from a dataset folder.
 
+    ``cameras``: any sensors the dataset holds, of one image shape; each view takes its
+    sensor's yaw from what the dataset was collected with (arl.data.sensors).
     ``num_workers`` and ``pin_memory`` take ``auto``, decided when training starts by
     whether the batches go to a GPU (``auto_workers``; memory pinned on a GPU).
     """
 
     def __init__(self, train: str, batch_size: int = 120,
                  num_workers: int | str = 0, pairs: bool = False, offset: int = 5,
-                 cameras: tuple[str, ...] | list[str] = ("central",), shuffle_buffer: int = 1000,
+                 cameras: tuple[str, ...] | list[str] = (CENTRAL,), shuffle_buffer: int = 1000,
                  on_error: str = "raise", seed: int = 0, pin_memory: bool | str = "auto",
                  decode: str = "workers"):
         super().__init__()
         if not train:
             raise DatasetError("data.train is not set: give the dataset folder, e.g. data.train=DATA")
-        for cam in cameras:
-            if cam not in CAMERAS:
-                raise DatasetError(f"data.cameras: unknown camera '{cam}'; cameras: {', '.join(CAMERAS)}")
+        if not cameras:
+            raise DatasetError("data.cameras is empty: name the sensors to train on, e.g. [central]")
         if offset < 1:
             raise DatasetError(f"data.offset must be >= 1, not {offset}")
         if num_workers != "auto" and (isinstance(num_workers, bool) or not isinstance(num_workers, int)
@@ -155,15 +176,15 @@ class ShardDataModule(L.LightningDataModule):
     def stream(self, folder: str, shuffle: bool, drop_last: bool = True) -> ShardStream:
         manifest = read_manifest(folder)
         urls, shards = shard_urls(Path(folder), manifest)
-        counts = [self.spec.samples_in(s) for s in shards]
+        spec = replace(self.spec, sensors=stream_sensors(folder, manifest, self.spec.cameras))
         rank, world = self._rank()
         slots = world * max(1, self.num_workers)
-        stream = ShardStream(urls, counts, self.spec, batch_size=self.batch_size, rank=rank,
+        stream = ShardStream(urls, shards, spec, batch_size=self.batch_size, rank=rank,
                              world_size=world, num_workers=self.num_workers, seed=self.seed,
                              shuffle=shuffle, drop_last=drop_last)
         if stream.epoch_batches() == 0:
             raise DatasetError(
-                f"{folder}: {sum(counts)} samples in {len(urls)} shards give no full batch of "
+                f"{folder}: {sum(stream.loads)} samples in {len(urls)} shards give no full batch of "
                 f"{self.batch_size} on each of {slots} (rank x worker) slots; lower data.batch_size "
                 f"or data.num_workers, or collect more shards")
         return stream

@@ -17,10 +17,10 @@ from pathlib import Path
 from arl.atomic import copy_file
 
 from .format import DatasetError, read_manifest
-from .scan import dataset_samples, new_output_folder
-from .writer import LabelStats, sha256_of, write_manifest
+from .scan import dataset_samples, new_output_folder, shard_sha256
+from .writer import LabelStats, write_manifest
 
-_MUST_AGREE = ("version", "fps", "sensors")
+_MUST_AGREE = ("version", "fps", "sensors", "sensor_specs")
 
 
 def find_parts(paths: list[str | Path]) -> list[Path]:
@@ -48,7 +48,7 @@ def _scan_part(part: Path, manifest: dict, keys: dict, episode_part: dict, progr
                                "(collect parts with distinct episode numbers)")
         shards[entry["name"]]["labels"].add(meta)
     for name, s in shards.items():
-        if sha256_of(part / name) != s["sha256"]:
+        if shard_sha256(part / name) != s["sha256"]:
             raise DatasetError(f"{part / name}: sha256 differs from its manifest.json (run arl data check)")
         s["labels"] = s["labels"].to_json()
     return list(shards.values())
@@ -88,4 +88,4 @@ def merge_datasets(parts: list[str | Path], out: str | Path, copy: bool = False,
     config = {"merged_from": [{"path": str(p.resolve()), "config": m.get("config", {})}
                               for p, m in zip(parts, manifests)]}
     return write_manifest(out, shards, fps=first.get("fps", 20.0), sensors=first.get("sensors", ["central"]),
-                          config=config, episodes=len(episode_part))
+                          sensor_specs=first.get("sensor_specs"), config=config, episodes=len(episode_part))

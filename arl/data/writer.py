@@ -21,7 +21,8 @@ from PIL import Image
 from arl.atomic import atomic_path, write_bytes
 
 from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, FORMAT_NAME, FORMAT_VERSION,
-                     IMAGE_SIZE, DatasetError, missing_meta_keys, sample_key)
+                     DatasetError, sample_key)
+from .values import is_index, write_problem
 
 
 def encode_jpeg(image: np.ndarray, quality: int = 90) -> bytes:
@@ -72,12 +73,21 @@ class LabelStats:
                                         "note": "counts[0] < edges[0] <= counts[1] < edges[1] ..."}}
 
 
-def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "") -> dict:
+def _frame_name(meta: dict, key_prefix: str) -> str:
+    if is_index(meta.get("episode")) and is_index(meta.get("frame")):
+        return f"sample '{sample_key(meta['episode'], meta['frame'], key_prefix)}'"
+    return f"frame {meta.get('frame', '?')!r} of episode {meta.get('episode', '?')!r}"
+
+
+def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = "",
+                 shapes: dict[str, tuple] | None = None) -> dict:
     """Write one shard of whole episodes; returns its manifest entry.
 
     Each frame is ``{"images": {"central": HxWx3 uint8, ...}, "meta": {...}}`` (or
-    ``"jpegs"`` with bytes already encoded). The tar is written under a temporary name
-    and renamed only once complete and synced.
+    ``"jpegs"`` with bytes already encoded); ``shapes`` (sensor -> (H, W, 3)) is what
+    the images must be. The tar is written under a temporary name and renamed only once
+    complete and synced. A frame whose meta.json breaks the rules the readers hold it to
+    (``arl.data.values``, NaN included) is refused, naming it.
     """
     path = Path(path)
     stats = LabelStats()
@@ -88,19 +98,19 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
                 n_episodes += 1
                 for fr in episode:
                     meta = fr["meta"]
-                    missing = missing_meta_keys(meta)
-                    if missing:
-                        raise DatasetError(f"{path}: frame {meta.get('frame', '?')} of episode "
-                                           f"{meta.get('episode', '?')} lacks meta key '{missing[0]}'")
+                    problem = write_problem(meta)
+                    if problem:
+                        raise DatasetError(f"{path}: {_frame_name(meta, key_prefix)}: {problem}")
                     key = sample_key(meta["episode"], meta["frame"], key_prefix)
                     jpegs = fr.get("jpegs") or {}
                     for cam, img in sorted(fr.get("images", {}).items()):
-                        if img.shape[:2] != IMAGE_SIZE:
-                            raise DatasetError(f"{path}: {key}.{cam}.jpg has shape {img.shape[:2]}, not {IMAGE_SIZE}")
+                        want = None if shapes is None else tuple(shapes.get(cam, ()))
+                        if want is not None and img.shape != want:
+                            raise DatasetError(f"{path}: {key}.{cam}.jpg has shape {img.shape}, not {want}")
                         jpegs = {**jpegs, cam: encode_jpeg(img)}
                     for cam, data in sorted(jpegs.items()):
                         _add(tar, f"{key}.{cam}.jpg", data)
-                    _add(tar, f"{key}.meta.json", json.dumps(meta, sort_keys=True).encode())
+                    _add(tar, f"{key}.meta.json", json.dumps(meta, sort_keys=True, allow_nan=False).encode())
                     stats.add(meta)
                     frames += 1
     return {"name": path.name, "frames": frames, "episodes": n_episodes,
@@ -108,8 +118,11 @@ def write_shard(path: Path, episodes: Iterable[list[dict]], key_prefix: str = ""
 
 
 def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: list[str],
-                   config: dict, episodes: int) -> dict:
-    """The manifest, written last: a folder without one is, by definition, unfinished."""
+                   config: dict, episodes: int, sensor_specs: dict | None = None) -> dict:
+    """The manifest, written last: a folder without one is, by definition, unfinished.
+
+    ``sensor_specs``: what each sensor was collected as (``SensorSpec`` or its JSON),
+    which training reads (arl.data.sensors)."""
     stats = LabelStats()
     for shard in shards:
         lab = shard["labels"]
@@ -123,6 +136,8 @@ def write_manifest(folder: Path, shards: list[dict], *, fps: float, sensors: lis
         "format": FORMAT_NAME, "version": FORMAT_VERSION,
         "frames": frames, "episodes": episodes, "hours": frames / fps / 3600.0, "fps": fps,
         "sensors": sensors, "config": config,
+        "sensor_specs": {name: spec if isinstance(spec, dict) else spec.to_json()
+                         for name, spec in (sensor_specs or {}).items()},
         "shards": [{k: s[k] for k in ("name", "frames", "episodes", "sha256")} for s in shards],
         "labels": stats.to_json(),
     }

@@ -11,6 +11,7 @@ import csv
 import json
 import logging
 import math
+from dataclasses import asdict
 from pathlib import Path
 
 import lightning as L
@@ -25,11 +26,12 @@ from arl.nn.load import encoder_spec, load_encoder
 from arl.probe.features import cached_features
 from arl.probe.fit import FineTuner, fit_linear, fit_statistics, predict_stream
 from arl.probe.labels import read_labels
-from arl.probe.model import AffordanceModel, affordances_by_name
+from arl.probe.model import AffordanceModel, affordances_by_name, check_inputs
+from arl.report.table import metric_values
 
 log = logging.getLogger("arl.probe")
 
-TOP_LEVEL = {"stage", "seed", "out_dir", "encoder_ckpt", "mode", "affordances", "data", "steps", "batch_size",
+TOP_LEVEL = {"stage", "seed", "out_dir", "encoder_ckpt", "mode", "inputs", "affordances", "data", "steps", "batch_size",
              "lr", "lr_milestones", "lr_gamma", "freeze_bn", "feature_cache", "label", "progress",
              "trainer", "logger", "callbacks", "experiment", "debug"}
 DATA_KEYS = {"train", "test", "num_workers", "shuffle_buffer", "on_error"}
@@ -52,7 +54,31 @@ def describe_encoder(encoder_ckpt: str | Path) -> dict:
 
 def evaluate(affordances, outputs: dict, labels: dict) -> tuple[dict, dict]:
     preds = {a.name: a.predict(outputs[a.name]) for a in affordances}
-    return {a.name: a.metrics(labels[a.name], preds[a.name]) for a in affordances}, preds
+    metrics = {a.name: a.metrics(labels[a.name], preds[a.name]) for a in affordances}
+    for a in affordances:
+        check_columns(a, metrics[a.name])
+    return metrics, preds
+
+
+def check_columns(affordance, metrics: dict) -> None:
+    """Every number an affordance measures has a column in the report."""
+    from arl.registry import registry
+
+    declared = {c.key for c in affordance.columns()}
+    for path, value in metric_values(metrics).items():
+        if path not in declared:
+            reg = registry("affordances")
+            who = reg.origin(affordance.name) if affordance.name in reg else f"affordance '{affordance.name}'"
+            raise ConfigError(f"affordances: {who} returns metric '{path}' but declares no column for it "
+                              f"(columns: {', '.join(sorted(declared)) or 'none'})")
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise ConfigError(f"affordances: metric '{path}' of affordance '{affordance.name}' is {value!r}, "
+                              f"not a number or null")
+
+
+def report_columns(affordances) -> list[dict]:
+    """The report's columns of these affordances, as probe.json keeps them."""
+    return [{**asdict(c), "key": f"{a.name}.{c.key}"} for a in affordances for c in a.columns()]
 
 
 def write_predictions(path: Path, keys: list[str], affordances, labels: dict, preds: dict) -> None:
@@ -84,6 +110,7 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     check_keys(cfg.data, DATA_KEYS, "data.")
     if cfg.mode not in ("linear", "finetune"):
         raise ConfigError(f"mode: '{cfg.mode}' is not one of linear, finetune")
+    inputs = check_inputs(cfg.inputs)
     for key in ("train", "test"):
         if not cfg.data[key]:
             raise ConfigError(f"data.{key} is not set: give a dataset folder")
@@ -92,11 +119,12 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     L.seed_everything(cfg.seed, workers=True, verbose=False)
     affordances = affordances_by_name(cfg.affordances)
     encoder = load_encoder(cfg.encoder_ckpt)
-    model = AffordanceModel(encoder, encoder_spec(cfg.encoder_ckpt), affordances, cfg.mode)
+    model = AffordanceModel(encoder, encoder_spec(cfg.encoder_ckpt), affordances, cfg.mode, inputs)
     optim = {"lr": cfg.lr, "lr_milestones": list(cfg.lr_milestones), "lr_gamma": cfg.lr_gamma}
     data = cfg.data
     if cfg.mode == "linear":
-        kw = {"num_workers": data.num_workers, "progress": bool(cfg.progress), "device": device_of(cfg)}
+        kw = {"num_workers": data.num_workers, "progress": bool(cfg.progress), "device": device_of(cfg),
+              "inputs": inputs}
         train = cached_features(encoder, cfg.encoder_ckpt, data.train, affordances, cfg.feature_cache, **kw)
         test = cached_features(encoder, cfg.encoder_ckpt, data.test, affordances, cfg.feature_cache, **kw)
         fit_linear(model, train, steps=cfg.steps, batch_size=cfg.batch_size, seed=cfg.seed,
@@ -123,9 +151,9 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     (run_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=1))
     write_predictions(run_dir / "predictions.csv", keys, affordances, labels, preds)
     model.save(run_dir)
-    about = {**describe_encoder(cfg.encoder_ckpt), "mode": cfg.mode, "seed": cfg.seed,
+    about = {**describe_encoder(cfg.encoder_ckpt), "mode": cfg.mode, "inputs": inputs, "seed": cfg.seed,
              "encoder_ckpt": str(cfg.encoder_ckpt), "train": str(data.train), "test": str(data.test),
-             "train_frames": n_train, "test_frames": len(keys)}
+             "train_frames": n_train, "test_frames": len(keys), "columns": report_columns(affordances)}
     if cfg.label:
         about["label"] = cfg.label
     (run_dir / "probe.json").write_text(json.dumps(about, indent=1))

@@ -27,6 +27,35 @@ KINDS = ("vehicle", "pedestrian", "static")
 _NONE = np.zeros(0, np.int64)
 
 
+ACTION_KEYS = ("steer", "throttle", "brake")
+
+
+class ActionError(ValueError):
+    """An action the car cannot take; the message names the value."""
+
+
+def check_action(action) -> np.ndarray:
+    """(steer, throttle, brake) as three finite floats, from a sequence or a dict of them.
+
+    Out-of-range values are clipped by the car, but a NaN or an infinity is refused: a NaN
+    steer would survive ``np.clip`` and become full left lock, a NaN throttle zero."""
+    if isinstance(action, dict):
+        missing = [k for k in ACTION_KEYS if k not in action]
+        if missing:
+            raise ActionError(f"action {action!r}: no {', '.join(missing)} (expected {', '.join(ACTION_KEYS)})")
+    values = [action[k] for k in ACTION_KEYS] if isinstance(action, dict) else action
+    try:
+        a = np.asarray(values, np.float64)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (3,):
+        raise ActionError(f"action {action!r}: expected three numbers ({', '.join(ACTION_KEYS)})")
+    if not np.isfinite(a).all():
+        bad = ", ".join(f"{k}={v}" for k, v in zip(ACTION_KEYS, a.tolist()) if not math.isfinite(v))
+        raise ActionError(f"action: {bad} is not a finite number ({', '.join(ACTION_KEYS)} must be)")
+    return a
+
+
 def check_lookahead(metres) -> float:
     """The look-ahead distance of psi, or a one-line error naming its config key."""
     from arl.config import ConfigError
@@ -37,19 +66,19 @@ def check_lookahead(metres) -> float:
 
 
 def resolve_town(town) -> TownSpec:
-    """A TownSpec from a spec, a plugin name (``arl.towns`` entry point) or a built-in."""
+    """A TownSpec from a spec or a town plugin's name (the ``arl.towns`` registry); a
+    plugin whose spec is not a TownSpec, or is named otherwise, is one line naming it."""
     if isinstance(town, TownSpec):
         return town
     from arl.registry import PluginError, registry
 
-    try:
-        return registry("towns").get(town)()
-    except PluginError:
-        import importlib
-
-        if town not in ("town01", "town02"):
-            raise
-        return getattr(importlib.import_module(f"arl.plugins.towns.{town}"), town)()
+    spec = registry("towns").get(town)()
+    if not isinstance(spec, TownSpec):
+        raise PluginError(f"{registry('towns').origin(town)}: returned {type(spec).__name__}, not a TownSpec")
+    if spec.name != town:
+        raise PluginError(f"{registry('towns').origin(town)}: its TownSpec is named '{spec.name}'; "
+                          f"a town's spec name must be its registered name")
+    return spec
 
 
 class World:
@@ -71,7 +100,10 @@ class World:
         self.rm: RoadMap = roadmap(self.spec)
         presets = self.spec.presets()
         if traffic not in presets:
-            raise ValueError(f"unknown traffic '{traffic}' for {self.spec.name}; presets: {', '.join(presets)}")
+            from arl.config import ConfigError
+
+            raise ConfigError(f"traffic: town {self.spec.name} has no traffic '{traffic}'; "
+                              f"its presets: {', '.join(presets)}")
         nv, nw = presets[traffic]
         self.traffic_name = traffic
         self.dt, self.route_min_m, self.command_m = dt, route_min_m, command_m
@@ -137,9 +169,8 @@ class World:
         return self.random_policy.act()
 
     def step(self, action) -> dict:
-        if isinstance(action, dict):
-            action = (action["steer"], action["throttle"], action["brake"])
-        a = np.asarray(action, np.float64)
+        """One frame under ``action``: (steer, throttle, brake), or a dict of them."""
+        a = check_action(action)
         self.last_action = a.astype(np.float32)
         car, dt = self.car, self.dt
         car.step(float(a[0]), float(a[1]), float(a[2]), dt)

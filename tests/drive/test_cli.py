@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from PIL import Image
+from PIL import Image, ImageSequence
 
 from arl.config import ConfigError
 from arl.plugins.agents.end_to_end import load_driving_objective
@@ -51,7 +51,10 @@ def test_end_to_end_agent_drives_from_a_checkpoint_with_video(bc_run, tmp_path):
                               "timeout", "off_route")
     (gif,) = (out / "videos").glob("*.gif")
     with Image.open(gif) as im:
-        assert im.n_frames > 1 and im.width == 200 + 176  # camera beside the bev
+        assert im.width == 200 + 176  # camera beside the bev
+        # every step is shown (a car standing still films one picture, which the GIF keeps once, for longer)
+        shown_ms = sum(frame.info["duration"] for frame in ImageSequence.Iterator(im))
+        assert abs(shown_ms - 1000 * float(row["time_s"])) <= 100
 
 
 def test_wrong_checkpoint_kinds_are_named(bc_run, tmp_path):

@@ -82,7 +82,7 @@ def test_recipe_sections_are_strict():
     from omegaconf import open_dict
 
     from arl.experiment.run import check_recipe
-    from stage_helpers import compose_stage
+    from arl.testing.stages import compose_stage
 
     cfg = compose_stage("reproduce", "recipe=table3_driving")
     check_recipe(cfg)
@@ -144,3 +144,16 @@ def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
     assert "stopped before the end" in status and "done: 0 stages" in status
     assert "left: 6 stages" in status and "pretrain expert" in status
     assert not (out / "running.json").exists()
+
+
+@pytest.mark.cli
+def test_image_only_probes_beside_the_joint_ones(tmp_path):
+    """probe.inputs=[joint,image]: each encoder is probed both ways, the image-only runs
+    in their own folders with the encoder's row label (arl-report adds "(image only)")."""
+    out = tmp_path / "exp"
+    run_cli("arl-experiment", "recipe=quickstart", "dry_run=true", f"out_dir={out}",
+            f"dataset_dir={tmp_path / 'data'}", "probe.inputs=[joint,image]")
+    probes = [line for line in (out / "commands.log").read_text().splitlines() if line.startswith("arl-probe")]
+    bc = [line.split() for line in probes if "label=bc" in line.split()]
+    assert sorted(next(a for a in args if a.startswith("inputs=")) for args in bc) == ["inputs=image", "inputs=joint"]
+    assert any(f"out_dir={out}/probe/bc_image_only" in args for args in bc)

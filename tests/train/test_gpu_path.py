@@ -22,7 +22,7 @@ from arl.nn.compile import compile_encoder, compile_mode
 from arl.registry import registry
 
 from cli_helpers import run_cli
-from stage_helpers import compose_stage
+from arl.testing.stages import compose_stage
 
 ENCODERS = registry("encoders").names()
 

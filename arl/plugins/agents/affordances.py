@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from arl.config import ConfigError, accepted_parameters, check_keys
-from arl.drive.controller import AffordanceController
+from arl.drive.agent import require_finite
+from arl.drive.controller import NEEDED, AffordanceController
+from arl.sim.sensor import CENTRAL
 
 SOURCES = ("ground_truth", "model")
 
@@ -14,7 +16,8 @@ class AffordanceAgent:
     """The paper's PID controller on affordances: predicted, or the ground truth.
 
     ``affordances``: ``ground_truth`` reads info["affordances"] (no camera needed);
-    ``model`` predicts them from the central camera with the arl-probe run ``model_ckpt``.
+    ``model`` predicts them from the central camera with the arl-probe run ``model_ckpt``,
+    which must have probed the four the controller reads (``NEEDED``; more are fine).
     The remaining parameters are the controller's (see AffordanceController)."""
 
     def __init__(self, lateral: dict, longitudinal: dict, affordances: str = "ground_truth",
@@ -22,14 +25,19 @@ class AffordanceAgent:
         check_keys(controller, accepted_parameters(AffordanceController) - {"lateral", "longitudinal"}, "agent.")
         if affordances not in SOURCES:
             raise ConfigError(f"affordances: '{affordances}' is not one of {', '.join(SOURCES)}")
-        self.model = None
+        self.model, self.model_ckpt = None, model_ckpt
         if affordances == "model":
             if not model_ckpt:
                 raise ConfigError("model_ckpt: affordances=model needs an arl-probe run folder")
             from arl.probe.model import AffordanceModel
 
             self.model = AffordanceModel.load(model_ckpt)
-        self.sensors = ["central"] if self.model is not None else []
+            probed = [a.name for a in self.model.affordances]
+            lacking = [n for n in NEEDED if n not in probed]
+            if lacking:
+                raise ConfigError(f"model_ckpt: {model_ckpt} probed {', '.join(probed)}; the controller "
+                                  f"also needs {', '.join(lacking)} (probe with every one of {', '.join(NEEDED)})")
+        self.sensors = [CENTRAL] if self.model is not None else []
         self.controller = AffordanceController(lateral, longitudinal, **controller)
         self.last_affordances: dict | None = None
 
@@ -39,9 +47,11 @@ class AffordanceAgent:
     def affordances(self, obs: dict, info: dict) -> dict:
         if self.model is None:
             return info["affordances"]
-        out = self.model.predict(obs["central"][None], np.asarray(obs["speed"], np.float32).reshape(1),
+        out = self.model.predict(obs[CENTRAL][None], np.asarray(obs["speed"], np.float32).reshape(1),
                                  np.array([obs["command"]]))
-        return {k: v[0].item() for k, v in out.items()}
+        predicted = {k: v[0].item() for k, v in out.items()}
+        require_finite(predicted, "affordances", f"the model {self.model_ckpt}")
+        return predicted
 
     def act(self, obs: dict, info: dict) -> np.ndarray:
         self.last_affordances = self.affordances(obs, info)

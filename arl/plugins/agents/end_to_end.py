@@ -8,6 +8,7 @@ import numpy as np
 import torch
 
 from arl.config import ConfigError
+from arl.drive.policy import PolicyAgent
 from arl.nn.threads import torch_threads
 
 
@@ -45,31 +46,6 @@ def load_driving_objective(run_dir: str | Path):
     return objective.eval()
 
 
-class PolicyAgent:
-    """Drives with a live objective that has an ``action_head`` (BC): central camera,
-    speed and command in, (steer, throttle, brake) out. The training callback drives
-    the module being trained with it."""
-
-    sensors = ["central"]
-    last_affordances = None
-
-    def __init__(self, objective):
-        self.objective = objective
-
-    def reset(self) -> None:
-        pass
-
-    @torch.no_grad()
-    def act(self, obs: dict, info: dict) -> np.ndarray:
-        obj = self.objective
-        device = next(obj.parameters()).device
-        image = torch.from_numpy(np.ascontiguousarray(obs["central"])).permute(2, 0, 1)[None].to(device)
-        speed = torch.as_tensor(np.asarray(obs["speed"], np.float32).reshape(1), device=device)
-        command = torch.tensor([int(obs["command"])], device=device)
-        action = obj.action_head(obj.encoder(image, speed, command))[0].float().cpu().numpy()
-        return np.clip(action, [-1, 0, 0], [1, 1, 1]).astype(np.float32)
-
-
 class EndToEndAgent(PolicyAgent):
     """CILRS-style baseline: a BC network drives directly (``model_ckpt``: an arl-train bc run)."""
 
@@ -77,7 +53,7 @@ class EndToEndAgent(PolicyAgent):
         if not model_ckpt:
             raise ConfigError("model_ckpt: agent=end_to_end needs an arl-train objective=bc run folder")
         self.threads = threads
-        super().__init__(load_driving_objective(model_ckpt))
+        super().__init__(load_driving_objective(model_ckpt), f"the model {model_ckpt}")
 
     def act(self, obs: dict, info: dict) -> np.ndarray:
         """One frame on ``threads`` threads (a single image: more would only wait on each
