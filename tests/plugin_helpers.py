@@ -15,7 +15,8 @@ def fake_distribution(root: Path, dist: str, groups: dict[str, dict[str, str]],
     info = root / f"{dist.replace('-', '_')}-1.0.dist-info"
     info.mkdir(parents=True)
     (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n")
-    sections = [f"[{group}]\n" + "\n".join(f"{k} = {v}" for k, v in entries.items()) for group, entries in groups.items()]
+    sections = [f"[{group}]\n" + "\n".join(f"{k} = {v}" for k, v in entries.items())
+                for group, entries in groups.items()]
     (info / "entry_points.txt").write_text("\n\n".join(sections) + "\n")
     for name, src in (modules or {}).items():
         path = root / f"{name.replace('.', '/')}.py"

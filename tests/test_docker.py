@@ -29,7 +29,8 @@ def lock(name: str) -> dict[str, dict]:
     """``docker/requirements-NAME.txt``: name -> {version, hashes}."""
     text = (DOCKER / f"requirements-{name}.txt").read_text()
     entries = {}
-    for block in re.split(r"\n(?=[A-Za-z0-9])", "\n".join(l for l in text.splitlines() if not l.startswith("#"))):
+    for block in re.split(r"\n(?=[A-Za-z0-9])", "\n".join(line for line in text.splitlines()
+                                                          if not line.startswith("#"))):
         if not block.strip():
             continue
         match = re.match(r"([A-Za-z0-9_.-]+)==(\S+)", block)
@@ -51,7 +52,8 @@ def extras_of(image: str) -> list[str]:
 
 def instructions(dockerfile: Path) -> list[tuple[str, str]]:
     """(INSTRUCTION, arguments), continuation lines joined and comments dropped."""
-    text = re.sub(r"\\\n", " ", "\n".join(l for l in dockerfile.read_text().splitlines() if not l.lstrip().startswith("#")))
+    kept = "\n".join(line for line in dockerfile.read_text().splitlines() if not line.lstrip().startswith("#"))
+    text = re.sub(r"\\\n", " ", kept)
     return [(line.split(None, 1)[0].upper(), line.split(None, 1)[1]) for line in text.splitlines() if line.strip()]
 
 
@@ -205,8 +207,8 @@ def _regex(pattern: str) -> str:
 
 def ignored(path: str) -> bool:
     """Docker's rule: the last pattern matching the path, or a folder above it, decides."""
-    patterns = [l.strip() for l in (ROOT / ".dockerignore").read_text().splitlines()
-                if l.strip() and not l.startswith("#")]
+    patterns = [line.strip() for line in (ROOT / ".dockerignore").read_text().splitlines()
+                if line.strip() and not line.startswith("#")]
     parts, result = path.split("/"), False
     for pattern in patterns:
         keep = pattern.startswith("!")

@@ -49,9 +49,10 @@ def test_duplicate_names_both_distributions(fake_path):
 
 
 def test_broken_plugin_is_reported_and_spares_the_others(fake_path):
-    fake_distribution(fake_path, "broken-pkg", {"arl.encoders": {"broken": "broken_mod:Thing", "fine": "fine_mod:Fine"}},
+    fake_distribution(fake_path, "broken-pkg",
+                      {"arl.encoders": {"broken": "broken_mod:Thing", "fine": "fine_mod:Fine"}},
                       modules={"broken_mod": "raise ImportError('needs libfoo')",
-                                   "fine_mod": 'class Fine:\n    """A working plugin."""\n'})
+                               "fine_mod": 'class Fine:\n    """A working plugin."""\n'})
     from arl.cli.plugins import describe
 
     reg = Registry("arl.encoders")

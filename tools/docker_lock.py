@@ -145,7 +145,8 @@ def main() -> None:
     build = resolve(list(BUILD), pins)
     build_names = {canonical(i["metadata"]["name"]) for i in build}
     pins.update({canonical(i["metadata"]["name"]): i["metadata"]["version"] for i in build})
-    lock_file("build").write_text(render(build, build_names, parents_of(build, {n: "the image build" for n in BUILD}), f"""
+    build_parents = parents_of(build, {n: "the image build" for n in BUILD})
+    lock_file("build").write_text(render(build, build_names, build_parents, f"""
 {lock_file('build').relative_to(ROOT)}: written by tools/docker_lock.py, do not edit.
 What builds arl and the one sdist of the locks; both Dockerfiles install it first, with
 pip install --no-deps --require-hashes.

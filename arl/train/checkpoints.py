@@ -50,7 +50,8 @@ class AtomicCheckpointIO(TorchCheckpointIO):
             path.parent.mkdir(parents=True, exist_ok=True)
             save_torch(checkpoint, path, what="checkpoint")
         except OSError as exc:  # WriteError included
-            reason = str(exc) if isinstance(exc, WriteError) else f"{path.parent}: cannot create ({exc.strerror or exc})"
+            reason = (str(exc) if isinstance(exc, WriteError)
+                      else f"{path.parent}: cannot create ({exc.strerror or exc})")
             raise WriteError(f"{reason}; any earlier checkpoint there is intact: once the folder takes it, "
                              f"the same command resumes") from None
 

@@ -128,12 +128,12 @@ def test_unwritable_folder_is_one_line(tmp_path):
                                              ("cameras=[left]", "central camera is required"),
                                              ("episods=3", "episods"),
                                              ("cameras=[central,sonar]", "cameras: unknown sensor 'sonar'; sensors: "),
-                                             ("traffic=rush", "traffic: town town01 has no traffic 'rush'; its presets: "
-                                                              "empty, regular, dense"),
+                                             ("traffic=rush", "traffic: town town01 has no traffic 'rush'; "
+                                                              "its presets: empty, regular, dense"),
                                              ("sensor_params={left:{fov_deg:90}}",
                                               "sensor_params.left: 'left' is not collected; cameras: central"),
-                                             ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be > 0 "
-                                                               "metres, not 0")])
+                                             ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be "
+                                                               "> 0 metres, not 0")])
 def test_bad_config(tmp_path, override, needle):
     proc = collect(tmp_path / "x", override, check=False)
     assert proc.returncode != 0 and needle in proc.stderr

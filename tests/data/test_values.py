@@ -51,7 +51,8 @@ CASES = {
     "steer_7": (_set("action.steer", 7), "action.steer = 7 is outside [-1, 1]"),
     "speed_string": (_set("speed", "fast"), "speed is 'fast', not a number"),
     "hazard_2": (_set("affordances.vehicle_hazard", 2), "affordances.vehicle_hazard = 2 is not 0 or 1"),
-    "speed_nan": (_set("speed", math.nan), "meta.json: speed is NaN, which JSON does not allow (numbers must be finite)"),
+    "speed_nan": (_set("speed", math.nan),
+                  "meta.json: speed is NaN, which JSON does not allow (numbers must be finite)"),
     "label_inf": (_set("labels.vehicle_distance", -math.inf),
                   "meta.json: labels.vehicle_distance is -Infinity, which JSON does not allow"),
     "action_number": (_set("action", 3), "action is 3, not an object"),
@@ -93,7 +94,8 @@ def test_skip_mode_leaves_the_bad_sample_out(clean, tmp_path):
 
 @pytest.mark.parametrize("change,phrase", [
     (lambda m: m.update(speed=math.nan), "speed is NaN, not a finite number"),
-    (lambda m: m["labels"].update(vehicle_distance=math.inf), "labels.vehicle_distance is Infinity, not a finite number"),
+    (lambda m: m["labels"].update(vehicle_distance=math.inf),
+     "labels.vehicle_distance is Infinity, not a finite number"),
     (lambda m: m["action"].update(steer=7.0), "action.steer = 7.0 is outside [-1, 1]"),
     (lambda m: m.update(command="reverse"), "command 'reverse' is not one of follow, left, right, straight"),
 ])

@@ -66,7 +66,8 @@ def test_kit_on_plugin_pkg(tmp_path):
     proc = run_cli("arl", "plugins", "--test", "arl-example-plugin", "--", "-q", env=env)
     assert re.search(r"\d+ passed", proc.stdout) and "failed" not in proc.stdout
     unknown = run_cli("arl", "plugins", "--test", "no-such-dist", env=env, check=False)
-    assert unknown.returncode == 2 and "'no-such-dist' is neither an installed plugin nor a distribution" in unknown.stderr
+    assert unknown.returncode == 2
+    assert "'no-such-dist' is neither an installed plugin nor a distribution" in unknown.stderr
 
 
 @pytest.mark.slow
@@ -80,8 +81,9 @@ def test_docs_example_end_to_end(docs_package, tmp_path):
     manifest = json.loads((data / "manifest.json").read_text())
     assert manifest["sensor_specs"]["rear"]["yaw_deg"] is None and manifest["config"]["town"] == "town03"
     assert "ok" in run_cli("arl", "data", "check", str(data), env=env).stdout
-    run_cli("arl-train", "objective=image_speed", "objective.change=true", "encoder=small", "data.cameras=[central,rear]",
-            f"data.train={data}", "debug=default", "trainer.max_steps=4", f"out_dir={pre}", env=env)
+    run_cli("arl-train", "objective=image_speed", "objective.change=true", "encoder=small",
+            "data.cameras=[central,rear]", f"data.train={data}", "debug=default", "trainer.max_steps=4",
+            f"out_dir={pre}", env=env)
     assert yaml.safe_load((pre / "encoder.yaml").read_text())["name"] == "small"
     run_cli("arl-probe", f"encoder_ckpt={pre / 'encoder.pt'}", f"affordances={ALL_AFFORDANCES}", f"data.train={data}",
             f"data.test={data}", "steps=30", "batch_size=16", "data.num_workers=0", "progress=false",

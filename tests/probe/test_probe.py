@@ -275,7 +275,7 @@ def test_an_image_only_model_gets_no_speed_or_command():
         model = AffordanceModel(enc, {"name": "tiny"}, affordances_by_name(FOUR), "finetune", inputs).eval()
         calls = []
         for part in (enc.speed_mlp, enc.command_mlp):
-            part.register_forward_hook(lambda *a: calls.append(1))
+            part.register_forward_hook(lambda *a, calls=calls: calls.append(1))
         with torch.no_grad():
             a, b = model(image, speed, command), model(image, speed.flip(0) + 3, (command + 1) % 4)
         same = all(torch.equal(a[k], b[k]) for k in a)
@@ -301,7 +301,8 @@ def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, 
         assert json.loads((out / "probe.json").read_text())["inputs"] == inputs
         model = AffordanceModel.load(out)
         assert model.inputs == inputs
-        pred = [model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, v), np.full(2, c)) for v, c in ((0, 0), (8, 3))]
+        pred = [model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, v), np.full(2, c))
+                for v, c in ((0, 0), (8, 3))]
         if inputs == "image":
             assert all(np.array_equal(pred[0][k], pred[1][k]) for k in FOUR)
     if mode == "linear":
@@ -309,7 +310,8 @@ def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, 
 
 
 def test_report_puts_image_only_rows_below_their_joint_rows(tmp_path):
-    for label, inputs, f1 in (("bc", "image", 0.5), ("none", "joint", 0.2), ("bc", "joint", 0.9), ("none", "image", 0.1)):
+    for label, inputs, f1 in (("bc", "image", 0.5), ("none", "joint", 0.2), ("bc", "joint", 0.9),
+                              ("none", "image", 0.1)):
         run = tmp_path / f"{label}_{inputs}"
         run.mkdir()
         (run / "metrics.json").write_text(json.dumps({"red_light": {"f1": f1}}))
@@ -385,8 +387,9 @@ def test_a_plugin_label_out_of_its_kind_is_named(frames_data, tmp_path):
     registry("affordances").register("progress", AngleAffordance("progress", key="labels.route_progress"))
     try:
         assert len(read_labels(frames_data, affordances_by_name(["progress"]))["progress"]) == 160
-        with pytest.raises(DatasetError, match=rf"^{shard}: sample 'e000001_f000003': label 'labels.route_progress' of "
-                                               r"affordance 'progress' \(registered in-process\): 'far' is not a number$"):
+        with pytest.raises(DatasetError, match=rf"^{shard}: sample 'e000001_f000003': label "
+                                               r"'labels.route_progress' of affordance 'progress' "
+                                               r"\(registered in-process\): 'far' is not a number$"):
             read_labels(data, affordances_by_name(["progress"]))
     finally:
         registry("affordances").unregister("progress")

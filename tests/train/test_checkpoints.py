@@ -197,7 +197,8 @@ def test_a_read_only_checkpoints_folder_for_real(frames_data, tmp_path):
     finally:
         folder.chmod(0o755)
     assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines()[-1] == f"error: {folder}: cannot write checkpoints there (Permission denied)"
+    assert proc.stderr.strip().splitlines()[-1] == (f"error: {folder}: cannot write checkpoints there "
+                                                    "(Permission denied)")
     assert not (run_dir / "encoder.pt").exists()
 
 

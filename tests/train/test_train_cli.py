@@ -1,7 +1,6 @@
 """arl-train as users run it: outputs, strict configs, resume, sweeps, DDP, plugins."""
 
 import csv
-import re
 from pathlib import Path
 
 import pytest
