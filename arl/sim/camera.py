@@ -1,11 +1,10 @@
 """The RGB camera sensor: a pinhole camera rigid to the ego, rendered in numpy.
 
 The base of the paper's three cameras (``arl.plugins.sensors.cameras``) and of any other
-camera a plugin adds (turn it with ``yaw_deg``, move it with ``mount``). It is the
-reference 800x600, 100 deg camera after the dataset's crop (rows 65..460) and resize to
-88x200, pitched 15 deg down, 2.0 m ahead of the ego centre and 1.4 m up (yaw > 0 looks
-right). Rendering is deterministic: the same StaticScene, FrameState and weather give
-the same pixels.
+camera a plugin adds (turn it with ``yaw_deg``, move it with ``mount``). By default it
+is the reference camera after the dataset's crop and resize, mounted as
+docs/conventions.md says. Rendering is deterministic: the same StaticScene, FrameState
+and weather give the same pixels.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ params come from ``sensor_params.<name>`` of arl-collect and arl-drive) that dec
 
 - ``shape``: (height, width, channels) of the images ``render`` returns;
 - ``dtype``: their numpy dtype; arl-collect stores uint8 RGB images (JPEG) only;
-- ``yaw_deg``: how far it is turned from the car's heading (> 0 right, arl.sim.scene),
+- ``yaw_deg``: how far it is turned from the car's heading (sign: docs/conventions.md),
   which a lateral view's steering correction and angle shift use
   (``arl.data.pipeline.view``), or None for a sensor whose frames keep the car's action
   and angles as they are (a bird's-eye view, a rear camera);
