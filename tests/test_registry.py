@@ -43,14 +43,16 @@ def test_unknown_group():
 
 def test_duplicate_names_both_distributions(fake_path):
     fake_distribution(fake_path, "other-pkg", {"arl.encoders": {"tiny": "other_pkg:Tiny"}})
-    with pytest.raises(PluginError, match=r"encoder 'tiny' is registered twice: by distribution '(arl|other-pkg)'.*'(other-pkg|arl)'"):
+    with pytest.raises(PluginError, match=r"encoder 'tiny' is registered twice: "
+                                          r"by distribution '(arl|other-pkg)'.*'(other-pkg|arl)'"):
         Registry("arl.encoders").names()
 
 
 def test_broken_plugin_is_reported_and_spares_the_others(fake_path):
-    fake_distribution(fake_path, "broken-pkg", {"arl.encoders": {"broken": "broken_mod:Thing", "fine": "fine_mod:Fine"}},
+    fake_distribution(fake_path, "broken-pkg",
+                      {"arl.encoders": {"broken": "broken_mod:Thing", "fine": "fine_mod:Fine"}},
                       modules={"broken_mod": "raise ImportError('needs libfoo')",
-                                   "fine_mod": 'class Fine:\n    """A working plugin."""\n'})
+                               "fine_mod": 'class Fine:\n    """A working plugin."""\n'})
     from arl.cli.plugins import describe
 
     reg = Registry("arl.encoders")
@@ -59,7 +61,8 @@ def test_broken_plugin_is_reported_and_spares_the_others(fake_path):
     assert describe(reg.entries()["broken"]) == ""
     assert "fine_mod" not in sys.modules and "broken_mod" not in sys.modules
     assert reg.entries()["tiny"].distribution == "arl"
-    with pytest.raises(PluginError, match=r"plugin 'broken' \(broken_mod:Thing\) from distribution 'broken-pkg' failed to import: ImportError: needs libfoo"):
+    with pytest.raises(PluginError, match=r"plugin 'broken' \(broken_mod:Thing\) from distribution 'broken-pkg' "
+                                          r"failed to import: ImportError: needs libfoo"):
         reg.get("broken")
     assert reg.get("fine").__name__ == "Fine"
 

@@ -4,8 +4,8 @@ Data collected with the original CARLA tooling (one folder per episode, a measur
 JSON and three PNGs per frame) becomes a contract dataset folder, so that the paper's
 own recordings can be compared with ours by the same training and probing code.
 800x600 camera images get the original's crop (rows 65..460) and are resized to 88x200.
-The relative angle and the steering keep their sign: arl's psi is the original's (the
-angle to the route point ahead, > 0 when it lies right of the nose; arl.sim.scene).
+The relative angle and the steering keep their sign: arl's signs are the original's
+(docs/conventions.md).
 The measurements' other keys go to ``labels`` as they are, so a plugin can learn them.
 """
 
@@ -19,6 +19,7 @@ from typing import Iterator
 import numpy as np
 from PIL import Image
 
+from arl.progress import bar
 from arl.sim.sensor import SensorSpec
 
 from .format import DatasetError
@@ -127,7 +128,7 @@ def read_episode(index: int, folder: Path, cameras: list[str], fps: float, scene
 
 def import_carla(src: str | Path, out: str | Path, *, town: str = "unknown", weather: str = "unknown",
                  traffic: str = "unknown", fps: float = 20.0, episodes_per_shard: int = 1,
-                 skip_bad: bool = False) -> tuple[dict, int]:
+                 skip_bad: bool = False, progress: bool | None = False) -> tuple[dict, int]:
     """Write the dataset folder; returns its manifest and the number of frames skipped."""
     src = Path(src)
     if not src.is_dir():
@@ -140,17 +141,20 @@ def import_carla(src: str | Path, out: str | Path, *, town: str = "unknown", wea
     errors = ErrorCounter("skip" if skip_bad else "raise")
     out = new_output_folder(out, src)
 
-    def groups() -> Iterator[list[list[dict]]]:
+    def groups(episodes) -> Iterator[list[list[dict]]]:
         for i in range(0, len(found), episodes_per_shard):
             eps = [read_episode(n, folder, cameras, fps, scene, errors)
                    for n, folder in found[i:i + episodes_per_shard]]
+            episodes.update(len(eps))
             eps = [e for e in eps if e]
             if eps:
                 yield eps
 
     specs = {c: SensorSpec(c, (*IMAGE_SIZE, 3), "uint8", CARLA_CAMERAS[c]) for c in cameras}
     shapes = {c: spec.shape for c, spec in specs.items()}
-    shards = [write_shard(out / f"shard-{s:06d}.tar", eps, shapes=shapes) for s, eps in enumerate(groups())]
+    with bar(total=len(found), desc=f"import {src.name}", unit="episode", enabled=progress) as episodes:
+        shards = [write_shard(out / f"shard-{s:06d}.tar", eps, shapes=shapes)
+                  for s, eps in enumerate(groups(episodes))]
     if not shards:
         raise DatasetError(f"{src}: no usable frames")
     config = {"source": "carla-import", "src": str(src.resolve()), **scene, "fps": fps,

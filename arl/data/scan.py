@@ -11,6 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterator
 
+from arl.progress import bar
+
 from . import tar
 from .format import DatasetError, read_manifest, sample_key, shard_error, unreadable
 from .values import read_meta
@@ -41,14 +43,18 @@ def sample_meta(raw: dict, path: Path, values: bool = True) -> dict:
     return read_meta(raw["meta.json"], where, values)
 
 
-def dataset_samples(folder: Path, manifest: dict | None = None) -> Iterator[tuple[dict, dict, dict]]:
-    """(manifest shard entry, raw sample, meta) over the whole dataset, in manifest order."""
+def dataset_samples(folder: Path, manifest: dict | None = None, progress: bool | None = False,
+                    desc: str | None = None) -> Iterator[tuple[dict, dict, dict]]:
+    """(manifest shard entry, raw sample, meta) over the whole dataset, in manifest order;
+    ``progress``: a bar over its frames (``arl.progress.bar``'s ``enabled``)."""
     folder = Path(folder)
     manifest = manifest or read_manifest(folder)
-    for shard in manifest["shards"]:
-        path = folder / shard["name"]
-        for raw in shard_samples(path):
-            yield shard, raw, sample_meta(raw, path)
+    with bar(total=manifest.get("frames"), desc=desc or folder.name, unit="frame", enabled=progress) as frames:
+        for shard in manifest["shards"]:
+            path = folder / shard["name"]
+            for raw in shard_samples(path):
+                yield shard, raw, sample_meta(raw, path)
+                frames.update()
 
 
 def key_prefix(key: str, meta: dict) -> str:

@@ -6,6 +6,7 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
+from arl.progress import bar
 from arl.report.table import Column, Row, metric_values
 
 # the paper's row names and order
@@ -64,7 +65,7 @@ def run_columns(run: Path, metrics: dict, about: dict) -> list[Column]:
     return out
 
 
-def probe_table(folders) -> tuple[list[Row], list[Column]]:
+def probe_table(folders, progress: bool | None = False) -> tuple[list[Row], list[Column]]:
     """Rows of mean ± std over seeds; a column per number each affordance measures, in
     the order its plugin declares them, grouped (F1 columns together, say) in the order
     the groups first appear."""
@@ -73,7 +74,7 @@ def probe_table(folders) -> tuple[list[Row], list[Column]]:
         raise FileNotFoundError(f"no arl-probe runs (metrics.json + probe.json) under {', '.join(map(str, folders))}")
     groups: dict[tuple[str, str], list[dict]] = {}
     columns: dict[str, Column] = {}
-    for run in runs:
+    for run in bar(runs, desc="probe runs", unit="run", enabled=progress):
         metrics = json.loads((run / "metrics.json").read_text())
         about = json.loads((run / "probe.json").read_text())
         label, inputs = about["label"], about.get("inputs", "joint")
