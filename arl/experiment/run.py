@@ -28,7 +28,7 @@ TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain"
              "probe", "drive", "report", "out_dir", "dataset_dir", "pretrain_dir", "launcher", "workers", "dry_run",
              "status"}
 # the sections of a recipe that are lists or maps of their own
-PRETRAIN_ROW = {"label", "objective", "dataset"}
+PRETRAIN_ROW = {"label", "objective", "dataset", "package"}
 DRIVE = {"traffic", "conditions", "end_to_end"}
 PROBE = {"mode", "seeds", "inputs", "encoder_seeds"}
 

@@ -8,6 +8,7 @@ import hashlib
 import logging
 from pathlib import Path
 
+from arl.config import ConfigError
 from arl.experiment.runner import Runner
 
 log = logging.getLogger("arl.experiment")
@@ -65,6 +66,22 @@ def pretrain_seeds(cfg) -> list[int]:
     return seeds[:1] if cfg.probe and cfg.probe.get("encoder_seeds", "all") == "first" else seeds
 
 
+def _installed(row) -> bool:
+    """Whether a row's objective is installed. A row that names the ``package`` its
+    objective comes from (an outside one, such as arl-peers) is left out without it; any
+    other objective must be installed."""
+    from arl.registry import registry
+
+    objectives = registry("objectives")
+    if row.objective in objectives:
+        return True
+    if row.get("package"):
+        return False
+    raise ConfigError(f"pretrain: row '{row.label}': unknown objective '{row.objective}'; "
+                      f"installed: {', '.join(objectives.names())} (a row of an outside package's objective "
+                      f"says package: NAME, and is left out where it is not installed)")
+
+
 def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, dict[int, Path]]:
     """Encoders by row label and pre-training seed; one arl-train multirun per dataset.
 
@@ -80,6 +97,10 @@ def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, dict[int,
         if row.objective == "imagenet" and not s.imagenet:
             log.info("row %s skipped: the %s encoder has no ImageNet weights", row.label, s.encoder)
             continue
+        if not _installed(row):
+            log.info("row %s skipped: objective '%s' comes from %s, which is not installed", row.label,
+                     row.objective, row.package)
+            continue
         if row.dataset not in folders:
             args = [f"encoder={s.encoder}", f"trainer={s.trainer}", f"trainer.max_steps={s.pretrain_steps}",
                     f"data.batch_size={s.batch_size}", f"data.train={datasets[row.dataset]}",
@@ -94,8 +115,9 @@ def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, dict[int,
     for (key, missing), objectives in todo.items():
         folder, args = folders[key]
         objectives = list(dict.fromkeys(objectives))
-        run(f"pretrain {key}", ["arl-train", "-m", f"objective={','.join(objectives)}",
-                                f"seed={','.join(map(str, missing))}", *args, f"out_dir={folder}",
+        # seeds outermost: a table cut short has every objective of its first seeds
+        run(f"pretrain {key}", ["arl-train", "-m", f"seed={','.join(map(str, missing))}",
+                                f"objective={','.join(objectives)}", *args, f"out_dir={folder}",
                                 "hydra.sweep.subdir=${objective.name}/seed${seed}", *_launcher(cfg)])
     return encoders
 

@@ -118,16 +118,18 @@ def fisher_p(k_a: int, n_a: int, k_b: int, n_b: int) -> float | None:
 # ---- reading the runs
 
 
-def probe_rows(folder: Path) -> dict[str, list[dict]]:
-    """Row label -> the metrics.json of each of its runs (an experiment's probe/ folder)."""
+def probe_rows(folder: Path, inputs: str = "joint") -> dict[str, list[dict]]:
+    """Row label -> the metrics.json of each of its runs (an experiment's probe/ folder)
+    whose probe saw ``inputs`` (the paper's ``joint``, or the ``image``-only control)."""
     from arl.report.probes import find_runs
 
     rows: dict[str, list[dict]] = {}
     if not folder.exists():
         return rows
     for run in find_runs([folder]):
-        label = json.loads((run / "probe.json").read_text())["label"]
-        rows.setdefault(label, []).append(json.loads((run / "metrics.json").read_text()))
+        about = json.loads((run / "probe.json").read_text())
+        if about.get("inputs", "joint") == inputs:
+            rows.setdefault(about["label"], []).append(json.loads((run / "metrics.json").read_text()))
     return rows
 
 

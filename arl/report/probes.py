@@ -29,12 +29,26 @@ def find_runs(folders) -> list[Path]:
 
 def row_label(label: str) -> str:
     """``forward random`` -> ``Forward Random``, ``bc end_to_end`` -> ``Behaviour Cloning
-    End to end``; a label that does not start with a pre-training objective is kept."""
+    End to end``; an outside objective's label reads as its ``title`` (``aco`` -> ``ACO``)
+    where it declares one; any other label is kept."""
     base, _, rest = label.partition(" ")
-    if base not in PRETRAINING:
+    title = PRETRAINING.get(base) or _plugin_title(base)
+    if title is None:
         return label
     rest = rest.replace("_", " ")
-    return f"{PRETRAINING[base]} {rest[:1].upper()}{rest[1:]}".strip()
+    return f"{title} {rest[:1].upper()}{rest[1:]}".strip()
+
+
+def _plugin_title(name: str) -> str | None:
+    from arl.registry import PluginError, registry
+
+    objectives = registry("objectives")
+    if name not in objectives:
+        return None
+    try:
+        return getattr(objectives.get(name), "title", None)
+    except PluginError:  # a broken plugin keeps its label; arl plugins --check names it
+        return None
 
 
 def paper_order(labels) -> list[str]:

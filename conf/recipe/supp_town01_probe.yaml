@@ -10,6 +10,9 @@ pretrain:
   - {label: forward, objective: forward, dataset: expert}
   - {label: inverse, objective: inverse, dataset: expert}
   - {label: bc, objective: bc, dataset: expert}
+  # the later peers (contrib/arl-peers, #17): left out where that package is not installed
+  - {label: aco, objective: aco, dataset: expert, package: arl-peers}
+  - {label: ego_motion, objective: ego_motion, dataset: expert, package: arl-peers}
 labelled: {from: expert, labels: one_percent}
 test: test
 probe: {mode: linear, seeds: [0, 1, 2], inputs: [joint, image]}   # image: the image-only control

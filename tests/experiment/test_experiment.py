@@ -139,7 +139,7 @@ def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
     assert "[1/6] pretrain expert failed (exit code 1); its last lines:" in proc.stdout
     assert "Available options in 'trainer':" in proc.stdout  # the tail, not just one line
     text = log.read_text()
-    assert "arl-train -m objective=none,bc" in text and "Could not find 'trainer/no_such_trainer'" in text
+    assert "arl-train -m seed=0 objective=none,bc" in text and "Could not find 'trainer/no_such_trainer'" in text
     status = _status(*args)
     assert "stopped before the end" in status and "done: 0 stages" in status
     assert "left: 6 stages" in status and "pretrain expert" in status
@@ -157,3 +157,28 @@ def test_image_only_probes_beside_the_joint_ones(tmp_path):
     bc = [line.split() for line in probes if "label=bc" in line.split()]
     assert sorted(next(a for a in args if a.startswith("inputs=")) for args in bc) == ["inputs=image", "inputs=joint"]
     assert any(f"out_dir={out}/probe/bc_image_only" in args for args in bc)
+
+
+def test_a_row_of_an_outside_package_is_left_out_without_it(tmp_path):
+    """A row that says the package its objective comes from is skipped where that package
+    is not installed (one log line); a row of an unknown objective without one is an error."""
+    from omegaconf import open_dict
+
+    from arl.experiment import stages
+    from arl.testing.stages import compose_stage
+
+    cfg = compose_stage("reproduce", "recipe=table1_linear_probe", "scale=cpu", f"out_dir={tmp_path / 'x'}",
+                        f"pretrain_dir={tmp_path / 'enc'}")
+    assert {row.objective: row.get("package") for row in cfg.pretrain}["aco"] == "arl-peers"
+    with open_dict(cfg):
+        cfg.pretrain.append({"label": "elsewhere", "objective": "not_installed", "dataset": "expert",
+                             "package": "arl-elsewhere"})
+    commands = []
+    encoders = stages.pretrain(cfg, {"expert": tmp_path / "data"}, lambda name, args: commands.append(args))
+    assert "elsewhere" not in encoders and {"bc", "aco", "ego_motion"} <= encoders.keys()  # arl-peers is installed
+    assert not any("not_installed" in arg for args in commands for arg in args)
+    with open_dict(cfg):
+        del cfg.pretrain[-1]["package"]
+    with pytest.raises(ConfigError, match=r"pretrain: row 'elsewhere': unknown objective 'not_installed'; "
+                                          r"installed: .*bc"):
+        stages.pretrain(cfg, {"expert": tmp_path / "data"}, lambda name, args: None)

@@ -18,7 +18,7 @@ def test_each_encoder_gets_its_hazard_f1s(frames_data, tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     about = json.loads(out.with_suffix(".json").read_text())
     assert about["steps"] == 3 and set(about["encoders"]) == {"tiny", "tiny_grid"}
-    assert about["encoders"]["tiny"]["image_features"] == 128 and about["encoders"]["tiny_grid"]["image_features"] == 1024
+    assert [about["encoders"][name]["image_features"] for name in ("tiny", "tiny_grid")] == [128, 1024]
     for row in about["encoders"].values():
         assert set(row["test"]) == {"pedestrian_hazard", "vehicle_hazard", "red_light"}
         for hazard in row["test"].values():

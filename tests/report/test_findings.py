@@ -7,10 +7,11 @@ import pytest
 from arl.report import findings as F
 
 
-def probe_run(root, row: str, seed: int, *, psi: float, hv: float = 0.5, hr: float = 0.5, hp: float = 0.3):
-    run = root / "probe" / row / f"encoder_seed{seed}" / "seed0"
+def probe_run(root, row: str, seed: int, *, psi: float, hv: float = 0.5, hr: float = 0.5, hp: float = 0.3,
+              inputs: str = "joint"):
+    run = root / "probe" / (row if inputs == "joint" else f"{row}_{inputs}_only") / f"encoder_seed{seed}" / "seed0"
     run.mkdir(parents=True)
-    (run / "probe.json").write_text(json.dumps({"label": row}))
+    (run / "probe.json").write_text(json.dumps({"label": row, "inputs": inputs}))
     (run / "metrics.json").write_text(json.dumps({
         "pedestrian_hazard": {"f1": hp}, "vehicle_hazard": {"f1": hv}, "red_light": {"f1": hr},
         "relative_angle": {"mae_deg": {"left": psi + 1, "straight": psi - 1, "right": None, "all": psi}}}))
@@ -49,6 +50,7 @@ def test_psi_claim_from_constructed_probe_runs(tmp_path, action_psi, verdict):
         probe_run(exp, "stdim", seed, psi=5.0 - j)
         for row in ("forward", "inverse", "bc"):
             probe_run(exp, row, seed, psi=action_psi + (j if action_psi != 5.0 else 2 * j))
+            probe_run(exp, row, seed, psi=50.0, inputs="image")  # the control is not the row
     (found,) = [f for f in F.findings(tmp_path / "runs", "cpu", None) if f.key == "a"]
     assert found.verdict == verdict
     assert len(found.comparisons) == 6 and all(len(c.a_values) == 3 for c in found.comparisons)

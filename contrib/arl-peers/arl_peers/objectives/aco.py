@@ -25,6 +25,8 @@ class ACO(Objective):
     the instance term alone.
     """
 
+    title = "ACO"  # its rows in arl-report's tables
+
     def __init__(self, encoder, actions: str = "expert", inverse_run: str | None = None,
                  temperature: float = 0.07, steer_threshold: float = 0.08, projection_dim: int = 128,
                  instance_weight: float = 1.0, action_weight: float = 1.0, augment: dict | None = None,

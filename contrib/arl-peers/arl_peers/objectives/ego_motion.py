@@ -39,6 +39,7 @@ class EgoMotion(Objective):
     """
 
     needs_pairs = True
+    title = "Ego-motion (PPGeo-style)"  # its rows in arl-report's tables
 
     def __init__(self, encoder, translation_weight: float = 1.0, yaw_weight: float = 10.0,
                  hidden: int = 256, augment: dict | None = None, **optim):
