@@ -19,7 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.config import ConfigError, check_keys
 from arl.experiment.runner import Runner
-from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, probe
+from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, pretrain_seeds, probe
 from arl.experiment.status import report as status_report
 from arl.experiment.summary import Summary
 
@@ -50,10 +50,22 @@ def queue(cfg: DictConfig, runner: Runner) -> None:
     datasets = collect_datasets(cfg, runner)
     test = datasets.get(cfg.test) if cfg.test else None
     results, probes = [], {}
-    encoders = pretrain(cfg, datasets, runner) if cfg.pretrain else {}
-    if cfg.probe:
-        probes = probe(cfg, encoders, labelled_subsets(cfg, datasets, runner), test, runner)
+    encoders = {}
+    if cfg.probe and not cfg.drive:
+        # each pre-training seed's encoders probed as soon as they are trained: an
+        # experiment cut short has its first seeds' rows whole
+        labelled = labelled_subsets(cfg, datasets, runner)
+        for seed in pretrain_seeds(cfg):
+            trained = pretrain(cfg, datasets, runner, seeds=[seed]) if cfg.pretrain else {}
+            for label, by_seed in trained.items():
+                encoders.setdefault(label, {}).update(by_seed)
+            probes = probe(cfg, trained, labelled, test, runner)
         results = list(probes.values())
+    else:
+        encoders = pretrain(cfg, datasets, runner) if cfg.pretrain else {}
+        if cfg.probe:
+            probes = probe(cfg, encoders, labelled_subsets(cfg, datasets, runner), test, runner)
+            results = list(probes.values())
     if cfg.drive:
         results = drive(cfg, encoders, probes, runner)
     if results:  # the rows' folders in the config's order, which the table keeps

@@ -82,16 +82,18 @@ def _installed(row) -> bool:
                       f"says package: NAME, and is left out where it is not installed)")
 
 
-def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, dict[int, Path]]:
-    """Encoders by row label and pre-training seed; one arl-train multirun per dataset.
+def pretrain(cfg, datasets: dict[str, Path], run: Runner, seeds: list[int] | None = None) -> dict[str, dict[int, Path]]:
+    """Encoders by row label and pre-training seed; one arl-train multirun per dataset and seed.
 
     Encoders live in ``pretrain_dir``, shared between experiments, in a folder named
     after the dataset and a hash of the training arguments (the seed excluded), one
     subfolder per objective and seed: Tables 1, 3 and 4 pre-train the same encoders on
-    the same data, and each is trained once.
+    the same data, and each is trained once. ``seeds``: only these (default: all the
+    experiment's).
     """
     s = cfg.scale
-    seeds = pretrain_seeds(cfg)
+    several = len(pretrain_seeds(cfg)) > 1
+    seeds = pretrain_seeds(cfg) if seeds is None else seeds
     encoders, todo, folders = {}, {}, {}
     for row in cfg.pretrain:
         if row.objective == "imagenet" and not s.imagenet:
@@ -109,16 +111,17 @@ def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, dict[int,
             folders[row.dataset] = (Path(cfg.pretrain_dir) / f"{datasets[row.dataset].name}_{_args_hash(args)}", args)
         folder, _ = folders[row.dataset]
         encoders[row.label] = {seed: folder / row.objective / f"seed{seed}" / "encoder.pt" for seed in seeds}
-        missing = tuple(seed for seed, path in encoders[row.label].items() if not path.exists())
-        if missing:
-            todo.setdefault((row.dataset, missing), []).append(row.objective)
-    for (key, missing), objectives in todo.items():
+        for seed, path in encoders[row.label].items():
+            if not path.exists():
+                todo.setdefault((seed, row.dataset), []).append(row.objective)
+    # one multirun per seed, the first seed first: a table cut short has every objective
+    # of its first seeds, and its mean over them
+    for (seed, key), objectives in sorted(todo.items(), key=lambda item: item[0][0]):
         folder, args = folders[key]
         objectives = list(dict.fromkeys(objectives))
-        # seeds outermost: a table cut short has every objective of its first seeds
-        run(f"pretrain {key}", ["arl-train", "-m", f"seed={','.join(map(str, missing))}",
-                                f"objective={','.join(objectives)}", *args, f"out_dir={folder}",
-                                "hydra.sweep.subdir=${objective.name}/seed${seed}", *_launcher(cfg)])
+        run(f"pretrain {key}" + (f" seed {seed}" if several else ""), [
+            "arl-train", "-m", f"objective={','.join(objectives)}", f"seed={seed}", *args, f"out_dir={folder}",
+            "hydra.sweep.subdir=${objective.name}/seed${seed}", *_launcher(cfg)])
     return encoders
 
 
@@ -144,6 +147,7 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
     from arl.report.probes import INPUTS_SUFFIX
 
     s, p = cfg.scale, cfg.probe
+    several = len(pretrain_seeds(cfg)) > 1
     inputs = p.get("inputs") or ["joint"]
     rows = {}
     for key, labels in labelled.items():
@@ -158,7 +162,7 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
                     seeds = [x for x in probe_seeds(cfg) if not (folder / f"seed{x}" / "metrics.json").exists()]
                     if not seeds:
                         continue
-                    run(f"probe {row}" + ("" if len(ckpts) == 1 else f" encoder seed {encoder_seed}"), [
+                    run(f"probe {row}" + (f" encoder seed {encoder_seed}" if several else ""), [
                         "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}",
                         f"mode={p.mode}", f"inputs={what}", f"data.train={labels}", f"data.test={test}",
                         f"steps={s.probe_steps[p.mode]}", f"batch_size={s.probe_batch_size}", f"label={base}",

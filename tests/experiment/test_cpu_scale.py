@@ -55,10 +55,13 @@ def _commands(recipe: str, tmp_path) -> list[str]:
 @pytest.mark.cli
 def test_table1_at_cpu_scale_pretrains_three_seeds_per_objective_and_probes_each(tmp_path):
     lines = _commands("table1_linear_probe", tmp_path)
-    (train,) = [x for x in lines if x.startswith("arl-train")]
-    assert "seed=0,1,2" in train and "objective=none,stdim,forward,inverse,bc" in train
+    trains = [x for x in lines if x.startswith("arl-train")]
+    assert len(trains) == 3  # one multirun per seed, each seed's encoders probed before the next is trained
+    for seed, train in enumerate(trains):
+        assert f"seed={seed} " in train and "objective=none,stdim,forward,inverse,bc,aco,ego_motion " in train
+        assert lines.index(train) < min(i for i, x in enumerate(lines) if f"/seed{seed}/encoder.pt" in x)
     probes = [x for x in lines if x.startswith("arl-probe")]
-    for objective in ("none", "stdim", "forward", "inverse", "bc"):
+    for objective in ("none", "stdim", "forward", "inverse", "bc", "aco", "ego_motion"):
         for seed in range(3):
             ckpt = f"/{objective}/seed{seed}/encoder.pt"
             joint = [x for x in probes if ckpt in x and "inputs=image" not in x]

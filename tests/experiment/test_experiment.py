@@ -114,7 +114,7 @@ def test_status_of_a_dry_run_lists_every_stage_left_and_writes_nothing(tmp_path)
     assert sorted(p.name for p in (tmp_path / "exp").iterdir()) == before
     logged = [line.split("] ", 1)[1] for line in (tmp_path / "exp" / "commands.log").read_text().splitlines()
               if line.startswith("# [")]
-    assert logged == ["collect mini_t1_20h", "collect mini_t2_test_1h", "pretrain expert", "subset one_percent",
+    assert logged == ["collect mini_t1_20h", "collect mini_t2_test_1h", "subset one_percent", "pretrain expert",
                       "probe none", "probe bc", "report", "report loss"]
     assert lines[3].startswith("left: 8 stages, about ")
     assert [line.split("~")[0].strip() for line in lines[4:]] == logged  # the same stages, each with its estimate
@@ -123,8 +123,8 @@ def test_status_of_a_dry_run_lists_every_stage_left_and_writes_nothing(tmp_path)
 
 @pytest.mark.cli
 def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
-    """The data sets are there (synthetic), so pre-training is the first stage; a trainer
-    that does not exist makes arl-train fail at once."""
+    """The data sets are there (synthetic), so the labelled subset is the first stage and
+    pre-training the second; a trainer that does not exist makes arl-train fail at once."""
     data = tmp_path / "data"
     make_dataset(data / "mini_t1_20h", episodes=2, frames_per_episode=30, episodes_per_shard=1)
     make_dataset(data / "mini_t2_test_1h", episodes=1, frames_per_episode=30, episodes_per_shard=1)
@@ -136,13 +136,13 @@ def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines()[-1] == (
         f"error: stage pretrain expert failed (1): In 'train': Could not find 'trainer/no_such_trainer'  [log: {log}]")
-    assert "[1/6] pretrain expert failed (exit code 1); its last lines:" in proc.stdout
+    assert "[2/6] pretrain expert failed (exit code 1); its last lines:" in proc.stdout
     assert "Available options in 'trainer':" in proc.stdout  # the tail, not just one line
     text = log.read_text()
-    assert "arl-train -m seed=0 objective=none,bc" in text and "Could not find 'trainer/no_such_trainer'" in text
+    assert "arl-train -m objective=none,bc seed=0" in text and "Could not find 'trainer/no_such_trainer'" in text
     status = _status(*args)
-    assert "stopped before the end" in status and "done: 0 stages" in status
-    assert "left: 6 stages" in status and "pretrain expert" in status
+    assert "stopped before the end" in status and "done: 1 stage" in status
+    assert "left: 5 stages" in status and "pretrain expert" in status
     assert not (out / "running.json").exists()
 
 
