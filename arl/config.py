@@ -1,7 +1,9 @@
 """Where the configs live, and building plugins from config sections strictly.
 
 A config key that no parameter takes is an error here, never silently ignored: a
-mistyped ``objective.speed_wieght`` must not train with the default.
+mistyped ``objective.speed_wieght`` must not train with the default. A value of another
+type than the parameter's annotation is one too (``encoder.width: must be a whole
+number, not 'wide'``), as are those of the sections Hydra instantiates (``_target_``).
 """
 
 from __future__ import annotations
@@ -42,6 +44,40 @@ def accepted_parameters(cls) -> set[str] | None:
     return None  # takes anything
 
 
+def parameter_hints(cls) -> dict[str, Any]:
+    """The type hints of the keyword parameters ``accepted_parameters`` finds; a class
+    whose hints cannot be evaluated (a name only imported for type checkers) gives none."""
+    import typing
+
+    hints: dict[str, Any] = {}
+    for klass in inspect.getmro(cls):
+        init = klass.__dict__.get("__init__")
+        if init is None:
+            continue
+        try:
+            found = typing.get_type_hints(init)
+        except Exception:  # noqa: BLE001  (NameError, TypeError: unevaluable annotations)
+            found = {}
+        hints = {**found, **hints}
+        if not any(p.kind is p.VAR_KEYWORD for p in inspect.signature(init).parameters.values()):
+            break
+    hints.pop("return", None)
+    return hints
+
+
+def check_types(cls, params: dict, prefix: str) -> None:
+    """Each value of ``params`` of the type ``cls``'s signature annotates, or one line
+    naming ``prefix + key``, the value and the type: ``trainer.max_steps: must be a whole
+    number, not 'abc'``. Unannotated parameters and classes no config value can be
+    (arl.schema.hints) are left to ``cls``."""
+    from arl.schema.hints import describe, fits
+
+    hints = parameter_hints(cls)
+    for key, value in params.items():
+        if key in hints and not fits(value, hints[key]):
+            raise ConfigError(f"{prefix}{key}: must be {describe(hints[key])}, not {value!r}")
+
+
 def to_kwargs(section: DictConfig | dict) -> dict[str, Any]:
     if isinstance(section, DictConfig):
         return OmegaConf.to_container(section, resolve=True)
@@ -53,6 +89,15 @@ def build_plugin(group: str, section: DictConfig | dict, *args, where: str | Non
 
     ``where`` is the config key that holds ``section`` (default: the group's kind, as
     ``objective``), for the messages."""
+    cls, params = plugin_parameters(group, section, where, set(extra))
+    return cls(*args, **params, **extra)
+
+
+def plugin_parameters(group: str, section: DictConfig | dict, where: str | None = None,
+                      given: set[str] = frozenset()) -> tuple[type, dict[str, Any]]:
+    """The plugin class ``section`` names and the parameters it gives it, every key one
+    the class takes and of the type it annotates (``given``: those the caller passes
+    itself): what ``build_plugin`` builds, checked without building it."""
     reg = registry(group)
     where = where or reg.kind
     params = to_kwargs(section)
@@ -66,8 +111,9 @@ def build_plugin(group: str, section: DictConfig | dict, *args, where: str | Non
         unknown = sorted(set(params) - allowed)
         if unknown:
             raise ConfigError(f"{where}.{unknown[0]}: not a parameter of {reg.origin(name)}; "
-                              f"parameters: {', '.join(sorted(allowed - set(extra) - {'encoder'}))}")
-    return cls(*args, **params, **extra)
+                              f"parameters: {', '.join(sorted(allowed - set(given) - {'encoder'}))}")
+    check_types(cls, params, f"{where}.")
+    return cls, params
 
 
 def _config_named(kind: str) -> str:
@@ -100,6 +146,33 @@ def config_origin(group_dir: str, option: str) -> str:
         if found:
             return f"of package {entry.value} (distribution '{entry.distribution}')"
     return "(not found in arl's configs nor any arl.conf package)"
+
+
+INSTANTIATE_KEYS = ("_target_", "_partial_", "_recursive_", "_convert_", "_args_")
+
+
+def check_target(section: DictConfig | dict, prefix: str) -> None:
+    """A section Hydra instantiates (``_target_: lightning.pytorch.loggers.CSVLogger``):
+    its class imports, and each key is a parameter of it of the annotated type."""
+    from hydra.utils import get_class
+
+    params = to_kwargs(section)
+    target = params.get("_target_")
+    if not isinstance(target, str):
+        raise ConfigError(f"{prefix}_target_: is not set; give the class this section builds")
+    for key in INSTANTIATE_KEYS:
+        params.pop(key, None)
+    try:
+        cls = get_class(target)
+    except Exception:  # noqa: BLE001  (ImportError, AttributeError, ValueError: hydra's wording)
+        raise ConfigError(f"{prefix}_target_: cannot import '{target}'") from None
+    allowed = accepted_parameters(cls)
+    if allowed is not None:
+        unknown = sorted(set(params) - allowed)
+        if unknown:
+            raise ConfigError(f"{prefix}{unknown[0]}: not a parameter of {target}; "
+                              f"parameters: {', '.join(sorted(allowed))}")
+    check_types(cls, params, prefix)
 
 
 def check_keys(section: DictConfig | dict, allowed, where: str) -> None:

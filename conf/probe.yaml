@@ -8,7 +8,6 @@ defaults:
   - hydra: default
   - _self_
   - experiment: null  # an override file of conf/experiment/, e.g. experiment=paper_finetune
-  - debug: null
 
 stage: probe
 encoder_ckpt: ???       # RUN/encoder.pt of arl-train (encoder.yaml beside it)

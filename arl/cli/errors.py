@@ -26,10 +26,14 @@ def one_line(exc: BaseException) -> str:
 
 
 @contextlib.contextmanager
-def friendly_errors():
+def friendly_errors(on_error=None):
+    """A user error ends the command with its one line and exit status 2, after
+    ``on_error()`` where given."""
     try:
         yield
     except USER_ERRORS as exc:
+        if on_error is not None:
+            on_error()
         print(f"error: {one_line(exc)}", file=sys.stderr)
         raise SystemExit(2) from None
 

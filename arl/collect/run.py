@@ -20,10 +20,12 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.atomic import write_bytes
 from arl.collect.shards import collect_shards, shard_entry, shard_name
-from arl.collect.spec import NOT_DATA, number, spec_from_config
+from arl.collect.spec import NOT_DATA, spec_from_config
 from arl.config import ConfigError
 from arl.data.format import DatasetError
 from arl.data.writer import write_manifest
+from arl.schema.collect import Collect
+from arl.schema.typed import typed
 
 log = logging.getLogger("arl.collect")
 
@@ -49,8 +51,8 @@ def _check_resumable(out: Path, cfg_data: dict) -> None:
 
 
 def run(cfg: DictConfig, out: Path) -> dict:
+    cfg = typed(cfg, Collect)
     spec = spec_from_config(cfg)
-    workers = number(cfg, "workers", 1, whole=True)
     out.mkdir(parents=True, exist_ok=True)
     cfg_all = OmegaConf.to_container(cfg, resolve=True)
     cfg_data = {k: v for k, v in cfg_all.items() if k not in NOT_DATA}
@@ -62,7 +64,7 @@ def run(cfg: DictConfig, out: Path) -> dict:
     if done:
         log.info("resuming: %d of %d shards already complete", done, len(spec.shards()))
     t0 = time.perf_counter()
-    frames = collect_shards(spec, todo, out, workers, bool(cfg.progress))
+    frames = collect_shards(spec, todo, out, cfg.workers, bool(cfg.progress))
     elapsed = time.perf_counter() - t0
     entries = [shard_entry(out / shard_name(s)) for s in spec.shards()]
     manifest = write_manifest(out, entries, fps=1.0 / 0.05, sensors=list(spec.cameras),

@@ -6,24 +6,20 @@ by a worker would leave the dataset folder marked with it (``.collect.json``).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from omegaconf import DictConfig
 
-from arl.config import ConfigError, check_keys, to_kwargs
+from arl.config import ConfigError, to_kwargs
 from arl.registry import registry
-from arl.sim.scene import TRAIN_WEATHERS, WEATHER_SETS, WEATHERS
+from arl.schema.collect import Collect
+from arl.schema.typed import typed
+from arl.sim.scene import TRAIN_WEATHERS, weather_set
 from arl.sim.sensor import SensorSpec, require_central, sensor_spec
 from arl.sim.world import check_lookahead, resolve_town
 
-POLICIES = ("expert", "random")
-FRAME_S = 0.05  # the simulator's step (20 fps): a jaywalk rate above 1 / FRAME_S per second is no probability
-TOP_LEVEL = {"stage", "town", "traffic", "weather", "policy", "episodes", "frames_per_episode", "cameras",
-             "episodes_per_shard", "workers", "seed", "part", "parts", "route_min_m", "jpeg_quality",
-             "out_dir", "dataset", "progress", "jaywalk_rate", "lookahead_m", "sensor_params"}
 # keys that do not change what is written: a resumed run may change them
-NOT_DATA = {"workers", "out_dir", "progress", "stage", "dataset"}
+NOT_DATA = {"workers", "out_dir", "progress", "stage"}
 
 
 @dataclass
@@ -65,19 +61,6 @@ class CollectSpec:
         return {cam: sensor_spec(cam, self.sensor_params.get(cam)) for cam in self.cameras}
 
 
-def number(cfg, key: str, low: float | None = None, high: float | None = None, whole: bool = False):
-    """``cfg[key]`` as an int (``whole``) or a float within [low, high], or a one-line error."""
-    value = cfg[key]
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    ok = ok and (not whole or float(value).is_integer())
-    ok = ok and (low is None or value >= low) and (high is None or value <= high)
-    if not ok:
-        kind = "a whole number" if whole else "a number"
-        bounds = (f" in {low}..{high}" if high is not None else f" >= {low}") if low is not None else ""
-        raise ConfigError(f"{key}: must be {kind}{bounds}, not {value!r}")
-    return int(value) if whole else float(value)
-
-
 def check_town(town, traffic) -> None:
     """The town is a plugin of ``arl.towns`` and ``traffic`` one of its presets."""
     from arl.registry import PluginError
@@ -93,21 +76,11 @@ def check_town(town, traffic) -> None:
 
 
 def spec_from_config(cfg: DictConfig) -> CollectSpec:
-    check_keys(cfg, TOP_LEVEL, "")
+    """``cfg`` typed (arl.schema.collect) and turned into what to collect; every value
+    whose valid set lives elsewhere (towns, weathers, sensors) checked against it."""
+    cfg = typed(cfg, Collect)
     check_town(cfg.town, cfg.traffic)
-    weather = cfg.weather
-    if isinstance(weather, str):
-        weathers = WEATHER_SETS.get(weather, (weather,))
-    else:
-        weathers = tuple(weather)
-    if not weathers:
-        raise ConfigError(f"weather: no weather given; weathers: {', '.join(WEATHERS)} (or {', '.join(WEATHER_SETS)})")
-    for w in weathers:
-        if w not in WEATHERS:
-            raise ConfigError(f"weather: unknown weather '{w}'; weathers: {', '.join(WEATHERS)} "
-                              f"(or {', '.join(WEATHER_SETS)})")
-    if cfg.policy not in POLICIES:
-        raise ConfigError(f"policy: '{cfg.policy}' is not one of {', '.join(POLICIES)}")
+    weathers = weather_set(cfg.weather)
     cameras = [str(c) for c in cfg.cameras]
     sensors = registry("sensors")
     for cam in cameras:
@@ -123,16 +96,11 @@ def spec_from_config(cfg: DictConfig) -> CollectSpec:
         if not spec.collectable:
             raise ConfigError(f"cameras: {sensors.origin(cam)} renders {spec.dtype} images of shape {spec.shape}; "
                               f"arl-collect stores uint8 RGB images (JPEG) only")
-    counts = {key: number(cfg, key, 1, whole=True) for key in ("episodes", "frames_per_episode",
-                                                               "episodes_per_shard", "parts")}
-    part = number(cfg, "part", 0, whole=True)
-    if part >= counts["parts"]:
-        raise ConfigError(f"part: {part} is not in 0..{counts['parts'] - 1} (parts={counts['parts']})")
-    return CollectSpec(town=cfg.town, traffic=cfg.traffic, weathers=tuple(weathers), policy=cfg.policy,
-                       episodes=counts["episodes"], frames_per_episode=counts["frames_per_episode"],
-                       cameras=tuple(cameras), episodes_per_shard=counts["episodes_per_shard"],
-                       seed=number(cfg, "seed", 0, whole=True), part=part, parts=counts["parts"],
-                       route_min_m=number(cfg, "route_min_m", 0),
-                       jaywalk_rate=number(cfg, "jaywalk_rate", 0, 1 / FRAME_S),
-                       lookahead_m=check_lookahead(cfg.lookahead_m),
-                       jpeg_quality=number(cfg, "jpeg_quality", 1, 100, whole=True), sensor_params=sensor_params)
+    if cfg.part >= cfg.parts:
+        raise ConfigError(f"part: {cfg.part} is not in 0..{cfg.parts - 1} (parts={cfg.parts})")
+    return CollectSpec(town=cfg.town, traffic=cfg.traffic, weathers=weathers, policy=cfg.policy,
+                       episodes=cfg.episodes, frames_per_episode=cfg.frames_per_episode, cameras=tuple(cameras),
+                       episodes_per_shard=cfg.episodes_per_shard, seed=cfg.seed, part=cfg.part, parts=cfg.parts,
+                       route_min_m=float(cfg.route_min_m), jaywalk_rate=float(cfg.jaywalk_rate),
+                       lookahead_m=check_lookahead(cfg.lookahead_m), jpeg_quality=cfg.jpeg_quality,
+                       sensor_params=sensor_params)

@@ -23,7 +23,7 @@ from arl.config import ConfigError
 from arl.drive.episode import Episode, make_env, run_episode
 from arl.drive.routes import route_spec
 from arl.sim.labels import LOOKAHEAD_M
-from arl.sim.scene import WEATHER_SETS, WEATHERS
+from arl.sim.scene import weather_set
 from arl.sim.sensor import check_sensor_params
 from arl.sim.world import check_lookahead, resolve_town
 
@@ -49,12 +49,7 @@ class Condition:
     sensor_params: dict = field(default_factory=dict)  # sensor name -> its parameters (arl.sim.sensor)
 
     def weathers(self) -> tuple[str, ...]:
-        if self.weather in WEATHER_SETS:
-            return WEATHER_SETS[self.weather]
-        if self.weather in WEATHERS:
-            return (self.weather,)
-        raise ConfigError(f"weather: '{self.weather}' is not {', '.join(WEATHER_SETS)} or one of "
-                          f"{', '.join(WEATHERS)}")
+        return weather_set(self.weather)
 
     def episodes(self) -> list[tuple[int, int, str, int]]:
         """(route, repetition, weather, seed) of every episode."""

@@ -15,15 +15,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from arl.config import check_keys, to_kwargs
-from arl.drive.benchmark import Condition, check_town, run_conditions
+from arl.config import plugin_parameters, to_kwargs
+from arl.drive.benchmark import Condition, check_condition, run_conditions
 from arl.drive.results import write_run
 from arl.drive.routes import select_routes
+from arl.schema.drive import Drive
+from arl.schema.typed import typed
 
 log = logging.getLogger("arl.drive")
-TOP_LEVEL = {"stage", "agent", "affordances", "model_ckpt", "town", "traffic", "weather", "routes", "route",
-             "repetitions", "seed", "workers", "video", "progress", "out_dir", "max_route_m", "max_steps", "label",
-             "weathers_per_route", "lookahead_m", "sensor_params"}
 
 
 def _values(value) -> tuple[list, bool]:
@@ -33,7 +32,8 @@ def _values(value) -> tuple[list, bool]:
 
 
 def conditions_from_config(cfg: DictConfig, run_dir: Path) -> list[tuple[Path, Condition]]:
-    check_keys(cfg, TOP_LEVEL, "")
+    """The conditions to drive, each checked (town, traffic, weather, routes...) before
+    anything is written; ``cfg`` typed already (arl.schema.drive)."""
     towns, many_t = _values(cfg.town)
     traffics, many_f = _values(cfg.traffic)
     weathers, many_w = _values(cfg.weather)
@@ -42,19 +42,27 @@ def conditions_from_config(cfg: DictConfig, run_dir: Path) -> list[tuple[Path, C
     out = []
     for town, traffic, weather in itertools.product(towns, traffics, weathers):
         folder = run_dir / f"{town}_{traffic}_{weather}" if many else run_dir
-        check_town(town)
-        out.append((folder, Condition(agent=agent, town=town, traffic=traffic, weather=weather,
-                                      routes=select_routes(town, int(cfg.routes), cfg.route),
-                                      repetitions=int(cfg.repetitions), seed=int(cfg.seed),
-                                      video_dir=str(folder / "videos") if cfg.video else None,
-                                      max_route_m=None if cfg.max_route_m is None else float(cfg.max_route_m),
-                                      max_steps=None if cfg.max_steps is None else int(cfg.max_steps),
-                                      weathers_per_route=str(cfg.weathers_per_route),
-                                      lookahead_m=cfg.lookahead_m, sensor_params=to_kwargs(cfg.sensor_params or {}))))
+        condition = Condition(agent=agent, town=town, traffic=traffic, weather=weather,
+                              routes=select_routes(town, cfg.routes, cfg.route), repetitions=cfg.repetitions,
+                              seed=cfg.seed, video_dir=str(folder / "videos") if cfg.video else None,
+                              max_route_m=None if cfg.max_route_m is None else float(cfg.max_route_m),
+                              max_steps=cfg.max_steps,
+                              weathers_per_route=cfg.weathers_per_route, lookahead_m=cfg.lookahead_m,
+                              sensor_params=to_kwargs(cfg.sensor_params or {}))
+        check_condition(condition)
+        out.append((folder, condition))
     return out
 
 
+def check_config(cfg: DictConfig) -> DictConfig:
+    """The config typed (arl.schema.drive), the agent's keys and types its plugin's."""
+    cfg = typed(cfg, Drive)
+    plugin_parameters("agents", cfg.agent)
+    return cfg
+
+
 def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
+    cfg = check_config(cfg)
     planned = conditions_from_config(cfg, run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
@@ -62,7 +70,7 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
         if condition.video_dir:
             Path(condition.video_dir).mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    episodes = run_conditions([t for _, t in planned], int(cfg.workers), bool(cfg.progress))
+    episodes = run_conditions([t for _, t in planned], cfg.workers, cfg.progress)
     elapsed = time.perf_counter() - t0
     results = []
     for (folder, condition), eps in zip(planned, episodes):
@@ -80,5 +88,5 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
                  folder)
     cpu = sum(e.cpu_s for eps in episodes for e in eps)
     log.info("%d episodes in %.1f s with %d workers (%.1f CPU s in episodes)", sum(map(len, episodes)), elapsed,
-             int(cfg.workers), cpu)
+             cfg.workers, cpu)
     return results

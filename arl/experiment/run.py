@@ -19,30 +19,54 @@ from arl.config import ConfigError, check_keys
 from arl.experiment.runner import Runner
 from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, probe
 from arl.experiment.summary import Summary
+from arl.schema.experiment import Experiment
+from arl.schema.typed import typed
 
 log = logging.getLogger("arl.experiment")
-TOP_LEVEL = {"stage", "recipe", "scale", "name", "title", "datasets", "pretrain", "labelled", "test",
-             "probe", "drive", "report", "out_dir", "dataset_dir", "pretrain_dir", "launcher", "workers", "dry_run"}
-# the sections of a recipe that are lists or maps of their own
-PRETRAIN_ROW = {"label", "objective", "dataset"}
-DRIVE = {"traffic", "conditions", "end_to_end"}
-PROBE = {"mode", "seeds", "inputs", "encoder_seeds"}
+LABELLED = {"from", "labels"}  # a recipe's labelled: section ('from' can be no schema field's name)
 
 
-def check_recipe(cfg: DictConfig) -> None:
-    check_keys(cfg, TOP_LEVEL, "")
-    for i, row in enumerate(cfg.pretrain):
-        check_keys(row, PRETRAIN_ROW, f"pretrain[{i}].")
-    if cfg.drive:
-        check_keys(cfg.drive, DRIVE, "drive.")
-    if cfg.probe:
-        check_keys(cfg.probe, PROBE, "probe.")
-        if cfg.probe.get("encoder_seeds", "all") not in ("all", "first"):
-            raise ConfigError(f"probe.encoder_seeds: '{cfg.probe.encoder_seeds}' is not one of all, first")
+def check_recipe(cfg: DictConfig) -> DictConfig:
+    """The config typed (arl.schema.experiment), and each of the recipe's references to
+    its datasets and to the scale's label sizes one that exists: the stages that read
+    them may start hours later."""
+    cfg = typed(cfg, Experiment)
+    datasets = set(cfg.datasets)
+    where = [(f"pretrain[{i}].dataset", row.dataset) for i, row in enumerate(cfg.pretrain)]
+    where.append(("test", cfg.test))
+    if cfg.labelled is not None:
+        check_keys(cfg.labelled, LABELLED, "labelled.")
+        where.append(("labelled.from", cfg.labelled["from"]))
+        labels = cfg.labelled.labels
+        for key in [labels] if isinstance(labels, str) else labels:
+            if key not in cfg.scale.labels:
+                raise ConfigError(f"labelled.labels: '{key}' is not a key of scale.labels "
+                                  f"({', '.join(cfg.scale.labels)})")
+    rows = {row.label for row in cfg.pretrain}
+    for extra in (cfg.drive.get("end_to_end") or []) if cfg.drive is not None else []:
+        if extra not in rows:
+            raise ConfigError(f"drive.end_to_end: '{extra}' is not the label of a pretrain row ({', '.join(sorted(rows))})")
+    for key, value in where:
+        if value is not None and value not in datasets:
+            raise ConfigError(f"{key}: '{value}' is not a key of datasets ({', '.join(sorted(datasets))})")
+    for key, size in cfg.scale.labels.items():
+        if not _label_size(size):
+            raise ConfigError(f"scale.labels.{key}: must be a fraction in (0, 1] or hours as '5h', not {size!r}")
+    return cfg
+
+
+def _label_size(size) -> bool:
+    """A labelled subset's size as arl data subset takes it: a fraction, or hours ('0.5h')."""
+    text = str(size)
+    try:
+        value = float(text[:-1] if text.endswith("h") else text)
+    except ValueError:
+        return False
+    return value > 0 and (text.endswith("h") or value <= 1)
 
 
 def run(cfg: DictConfig, out: Path) -> dict:
-    check_recipe(cfg)
+    cfg = check_recipe(cfg)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     report = Path(cfg.report.dir)

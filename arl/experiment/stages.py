@@ -61,7 +61,7 @@ def pretrain_seeds(cfg) -> list[int]:
     """The pre-training seeds of this experiment: the scale's, or only its first where the
     recipe drives (the paper drives one encoder per row)."""
     seeds = [int(x) for x in cfg.scale.pretrain_seeds]
-    return seeds[:1] if cfg.probe and cfg.probe.get("encoder_seeds", "all") == "first" else seeds
+    return seeds[:1] if cfg.probe and cfg.probe.get("encoder_seeds") == "first" else seeds
 
 
 def pretrain(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, dict[int, Path]]:
@@ -152,7 +152,7 @@ def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> lis
     for row in probes:
         agents.append((row, ["agent=affordances", "affordances=model",
                              f"model_ckpt={probe_folder(cfg, row, first_encoder) / f'seed{first_probe}'}"]))
-    for extra in cfg.drive.get("end_to_end", []):
+    for extra in cfg.drive.get("end_to_end") or []:
         agents.append((f"{extra} end_to_end", ["agent=end_to_end",
                                                f"model_ckpt={encoders[extra][first_encoder].parent}"]))
     return agents

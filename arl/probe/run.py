@@ -19,22 +19,20 @@ import torch
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import ConfigError, check_keys
+from arl.config import ConfigError
 from arl.data.datamodule import ShardDataModule
 from arl.data.format import read_manifest
 from arl.nn.load import encoder_spec, load_encoder
 from arl.probe.features import cached_features
 from arl.probe.fit import FineTuner, fit_linear, fit_statistics, predict_stream
 from arl.probe.labels import read_labels
-from arl.probe.model import AffordanceModel, affordances_by_name, check_inputs
+from arl.probe.model import AffordanceModel, affordances_by_name
 from arl.report.table import metric_values
+from arl.schema.probe import Probe
+from arl.schema.typed import typed
 
 log = logging.getLogger("arl.probe")
 
-TOP_LEVEL = {"stage", "seed", "out_dir", "encoder_ckpt", "mode", "inputs", "affordances", "data", "steps", "batch_size",
-             "lr", "lr_milestones", "lr_gamma", "freeze_bn", "feature_cache", "label", "progress",
-             "trainer", "logger", "callbacks", "experiment", "debug"}
-DATA_KEYS = {"train", "test", "num_workers", "shuffle_buffer", "on_error"}
 
 
 def describe_encoder(encoder_ckpt: str | Path) -> dict:
@@ -105,19 +103,22 @@ def device_of(cfg: DictConfig) -> str:
     return "cuda" if cfg.trainer.accelerator in ("gpu", "cuda", "auto") and torch.cuda.is_available() else "cpu"
 
 
+def check_config(cfg: DictConfig) -> DictConfig:
+    """The config typed (arl.schema.probe); the fine-tuning trainer's keys Lightning's."""
+    from arl.train.trainer import check_trainer_config
+
+    cfg = typed(cfg, Probe)
+    check_trainer_config(cfg)
+    return cfg
+
+
 def run(cfg: DictConfig, run_dir: Path) -> dict:
-    check_keys(cfg, TOP_LEVEL, "")
-    check_keys(cfg.data, DATA_KEYS, "data.")
-    if cfg.mode not in ("linear", "finetune"):
-        raise ConfigError(f"mode: '{cfg.mode}' is not one of linear, finetune")
-    inputs = check_inputs(cfg.inputs)
-    for key in ("train", "test"):
-        if not cfg.data[key]:
-            raise ConfigError(f"data.{key} is not set: give a dataset folder")
+    cfg = check_config(cfg)
+    inputs = cfg.inputs
+    affordances = affordances_by_name(cfg.affordances)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     L.seed_everything(cfg.seed, workers=True, verbose=False)
-    affordances = affordances_by_name(cfg.affordances)
     encoder = load_encoder(cfg.encoder_ckpt)
     model = AffordanceModel(encoder, encoder_spec(cfg.encoder_ckpt), affordances, cfg.mode, inputs)
     optim = {"lr": cfg.lr, "lr_milestones": list(cfg.lr_milestones), "lr_gamma": cfg.lr_gamma}

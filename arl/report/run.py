@@ -7,12 +7,13 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig
 
-from arl.config import ConfigError, check_keys
+from arl.config import ConfigError
 from arl.report.probes import probe_table
 from arl.report.table import to_csv, to_latex, to_markdown
+from arl.schema.report import Report
+from arl.schema.typed import typed
 
 log = logging.getLogger("arl.report")
-TOP_LEVEL = {"stage", "runs", "kind", "title", "name", "out_dir"}
 
 
 def _folders(runs) -> list[str]:
@@ -43,8 +44,13 @@ def tables(kind: str, folders: list[str], title: str) -> dict[str, str]:
     raise ConfigError(f"kind: '{kind}' is not one of auto, probe, drive, loss")
 
 
+def check_config(cfg: DictConfig) -> DictConfig:
+    """The config typed (arl.schema.report)."""
+    return typed(cfg, Report)
+
+
 def run(cfg: DictConfig, out: Path) -> str:
-    check_keys(cfg, TOP_LEVEL, "")
+    cfg = check_config(cfg)
     folders = _folders(cfg.runs)
     for f in folders:
         if not Path(f).exists():

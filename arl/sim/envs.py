@@ -14,11 +14,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from arl.sim.scene import WEATHER_SETS
+from arl.sim.scene import weather_set
 from arl.sim.sensor import check_image
 from arl.sim.world import COMMANDS, World, check_action
 
 AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle")
+RESET_OPTIONS = ("route", "weather")
 
 
 class TownEnv(gym.Env):
@@ -43,12 +44,10 @@ class TownEnv(gym.Env):
                  max_steps: int | None = None, render_mode: str | None = None, **world_kwargs):
         from arl.sim.sensor import build_sensor
 
+        self.weathers = weather_set(weather)
+        self.weather = self.weathers[0]
         self.world = World(town, traffic, **world_kwargs)
         self.town, self.traffic = self.world.spec.name, traffic
-        if isinstance(weather, str):
-            weather = WEATHER_SETS.get(weather, (weather,))
-        self.weathers = tuple(weather)
-        self.weather = self.weathers[0]
         params = sensor_params or {}
         self.sensor_names = list(sensors)
         self.sensors, self.sensor_specs = {}, {}
@@ -66,11 +65,23 @@ class TownEnv(gym.Env):
         self.max_steps, self.render_mode = max_steps, render_mode
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """``options``: ``route`` (start lane, start s, goal lane), ``weather`` (one name);
+        both are checked before anything changes, so a refused reset (a ConfigError naming
+        the value) leaves the env as it was, ready for the next."""
+        from arl.config import ConfigError
+
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ConfigError(f"options: unknown key {unknown[0]!r}; keys: {', '.join(RESET_OPTIONS)}")
+        route = self.world.check_route(options.get("route"), 'options["route"]')
+        weather = options.get("weather")
+        if weather is not None:
+            weather = weather_set(weather, 'options["weather"]', one=True)[0]
         super().reset(seed=seed)
-        options = options or {}
         episode_seed = int(self.np_random.integers(2**31))
-        labels = self.world.reset(episode_seed, route=options.get("route"))
-        self.weather = options.get("weather") or self.weathers[int(self.np_random.integers(len(self.weathers)))]
+        labels = self.world.reset(episode_seed, route=route)
+        self.weather = weather or self.weathers[int(self.np_random.integers(len(self.weathers)))]
         self.steps = 0
         self.time_limit_s = self.timeout_s_per_m * self.world.route.length
         return self._obs(labels), self._info(labels)
@@ -137,7 +148,10 @@ def env_id(town: str) -> str:
 
 
 def register_envs() -> None:
-    """One id per installed town plugin: ``arl/Town01-v0``, ``arl/Town02-v0``, ..."""
+    """One id per installed town plugin: ``arl/Town01-v0``, ``arl/Town02-v0``, ...
+
+    Without gymnasium's passive checker: it takes a first reset that raises (a refused
+    option) as done and fails the next step; tests/sim runs ``check_env`` on the envs."""
     from arl.registry import PluginError, registry
 
     try:
@@ -146,4 +160,5 @@ def register_envs() -> None:
         names = []
     for name in names:
         if env_id(name) not in gym.registry:
-            gym.register(env_id(name), entry_point="arl.sim.envs:TownEnv", kwargs={"town": name})
+            gym.register(env_id(name), entry_point="arl.sim.envs:TownEnv", kwargs={"town": name},
+                         disable_env_checker=True)

@@ -21,6 +21,7 @@ counter-clockwise while the angles the car sees are clockwise.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,6 +42,26 @@ NEW_WEATHERS = ("wet_sunset", "soft_rain_sunset")
 WEATHERS = TRAIN_WEATHERS + NEW_WEATHERS
 # what ``weather=`` takes besides one weather's name (collection, envs, the benchmark)
 WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS, "all": WEATHERS}
+
+
+def weather_set(weather, key: str = "weather", one: bool = False) -> tuple[str, ...]:
+    """The weathers ``weather=`` asks for (a weather's name, a set's, or a list of names;
+    ``one``: a weather's name only), or a one-line ConfigError naming ``key`` and the value."""
+    from arl.config import ConfigError
+
+    if one:
+        names = (weather,)
+    elif isinstance(weather, str):
+        names = WEATHER_SETS.get(weather, (weather,))
+    else:
+        names = tuple(weather) if isinstance(weather, Sequence) else (weather,)
+    known = f"weathers: {', '.join(WEATHERS)}" + ("" if one else f" (or {', '.join(WEATHER_SETS)})")
+    if not names:
+        raise ConfigError(f"{key}: no weather given; {known}")
+    for name in names:
+        if name not in WEATHERS:
+            raise ConfigError(f"{key}: unknown weather {name!r}; {known}")
+    return tuple(names)
 
 # The traffic levels of the paper's tables, in their order: the built-in towns' presets.
 # A town plugin may bring other presets (TownSpec.traffic); collection and the benchmark

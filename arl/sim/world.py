@@ -123,8 +123,38 @@ class World:
             self._static = static_scene(self.rm)
         return self._static
 
+    def check_route(self, route, key: str = "route") -> tuple[int, float, int] | None:
+        """``route`` as (start lane, start s, goal lane) of this town, or a one-line
+        ConfigError naming ``key`` and the value (None: a random route)."""
+        from arl.config import ConfigError
+
+        if route is None:
+            return None
+        try:
+            lane, s0, goal = route
+            ok = all(isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) for v in route)
+        except (TypeError, ValueError):
+            ok = False
+        if not ok or not (float(lane).is_integer() and float(goal).is_integer()):
+            raise ConfigError(f"{key}: {route!r} is not (start lane, start s, goal lane)")
+        rm, lane, s0, goal = self.rm, int(lane), float(s0), int(goal)
+        n = len(rm.paths.length)
+        for what, value in (("start lane", lane), ("goal lane", goal)):
+            if not 0 <= value < n:
+                raise ConfigError(f"{key}: {route!r}: {what} {value} is not a lane of {self.spec.name} (0..{n - 1})")
+        if not 0 <= s0 <= rm.paths.length[lane]:
+            raise ConfigError(f"{key}: {route!r}: start s {s0} is not on lane {lane} "
+                              f"(0..{rm.paths.length[lane]:.1f} m)")
+        from arl.sim.road.graph import lane_distances
+
+        if goal not in lane_distances(rm, lane)[0]:
+            raise ConfigError(f"{key}: {route!r}: goal lane {goal} cannot be reached from lane {lane}")
+        return lane, s0, goal
+
     def reset(self, seed: int, route: tuple[int, float, int] | None = None) -> dict:
-        """Start an episode; ``route`` = (start lane, start s, goal lane) fixes the route."""
+        """Start an episode; ``route`` = (start lane, start s, goal lane) fixes the route
+        (checked before anything changes: a refused one leaves the world as it was)."""
+        route = self.check_route(route)
         rng = np.random.default_rng(seed)
         self.rng = rng
         rm = self.rm

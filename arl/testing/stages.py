@@ -49,3 +49,32 @@ def plugin_config(kind: str, name: str, *overrides: str) -> dict:
         raise AssertionError(f"{kind} '{name}' ships no config {kind}/{name}.yaml in arl's configs or an "
                              f"arl.conf package, so `{kind}={name}` fails in every stage") from None
     return OmegaConf.to_container(cfg[kind], resolve=True)
+
+
+#: the function each stage's run() starts with: the config typed and checked, nothing written
+STAGE_CHECKS = {"train": "arl.train.run:check_config", "probe": "arl.probe.run:check_config",
+                "drive": "arl.drive.run:check_config", "collect": "arl.collect.spec:spec_from_config",
+                "report": "arl.report.run:check_config", "reproduce": "arl.experiment.run:check_recipe"}
+
+
+def check_stage(stage: str, cfg: DictConfig):
+    """Runs the stage's checks (``STAGE_CHECKS``) on ``cfg``; a bad key or value raises."""
+    import importlib
+
+    module, function = STAGE_CHECKS[stage].split(":")
+    return getattr(importlib.import_module(module), function)(cfg)
+
+
+def stage_groups(stage: str) -> list[str]:
+    """The config groups ``conf/<stage>.yaml`` takes (its defaults list, Hydra's own left out)."""
+    import yaml
+
+    defaults = yaml.safe_load((Path(conf_dir()) / f"{stage}.yaml").read_text()).get("defaults", [])
+    return [next(iter(d)) for d in defaults if isinstance(d, dict) and next(iter(d)) != "hydra"]
+
+
+def group_options(group: str) -> list[str]:
+    """Every config of ``group``: arl's and those of the installed ``arl.conf`` packages."""
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
+        return sorted(GlobalHydra.instance().config_loader().get_group_options(group))

@@ -17,46 +17,50 @@ import lightning as L
 from lightning.pytorch.utilities.exceptions import SIGTERMException
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import accepted_parameters, build_plugin, check_keys, to_kwargs
+from arl.config import build_plugin, plugin_parameters, to_kwargs
 from arl.data.datamodule import ShardDataModule
 from arl.nn.compile import compile_encoder, compile_mode
+from arl.schema.train import Train
+from arl.schema.typed import require, typed
 from arl.train.checkpoints import check_checkpoint_folder, last_checkpoint
 from arl.train.export import save_encoder
 from arl.train.logs import one_log_stream
-from arl.train.trainer import build_trainer, resume_checkpoint
+from arl.train.trainer import build_trainer, check_trainer_config, resume_checkpoint
 
 log = logging.getLogger("arl.train")
 
-TOP_LEVEL = {"stage", "seed", "out_dir", "resume", "encoder", "objective", "data", "trainer",
-             "logger", "callbacks", "experiment", "debug", "compile"}
 
-
-def check_config(cfg: DictConfig) -> None:
-    """Every key must be one something reads: typos in files fail like typos on the command line."""
-    check_keys(cfg, TOP_LEVEL, "")
-    check_keys(cfg.trainer, accepted_parameters(L.Trainer) - {"logger", "callbacks", "default_root_dir"}, "trainer.")
-    check_keys(cfg.data, accepted_parameters(ShardDataModule) - {"pairs", "seed"}, "data.")
+def check_config(cfg: DictConfig) -> DictConfig:
+    """The config typed (arl.schema.train), the plugins', Lightning's and the callbacks'
+    keys and types theirs: typos and bad values in files fail like those on the command
+    line, before anything is written or built."""
+    cfg = typed(cfg, Train)
+    plugin_parameters("encoders", cfg.encoder)
+    plugin_parameters("objectives", cfg.objective)
+    compile_mode(cfg.compile)
+    check_trainer_config(cfg)
+    return cfg
 
 
 def run(cfg: DictConfig, run_dir: Path) -> dict:
-    check_config(cfg)
+    cfg = check_config(cfg)
     with one_log_stream():
         return _train(cfg, run_dir)
 
 
 def _train(cfg: DictConfig, run_dir: Path) -> dict:
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     L.seed_everything(cfg.seed, workers=True, verbose=False)
-
     encoder = build_plugin("encoders", cfg.encoder)
     objective = build_plugin("objectives", cfg.objective, encoder)
+    if objective.trains:
+        require(cfg, Train, "data.train")
+        data = ShardDataModule(**to_kwargs(cfg.data), pairs=objective.needs_pairs, seed=cfg.seed)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     if not objective.trains:
         path = save_encoder(objective.encoder, cfg.encoder, run_dir)
         log.info("objective '%s' trains nothing; wrote %s", cfg.objective.name, path)
         return {"encoder": str(path), "steps": 0}
-
-    data = ShardDataModule(**to_kwargs(cfg.data), pairs=objective.needs_pairs, seed=cfg.seed)
     mode = compile_mode(cfg.compile)
     if mode:
         compile_encoder(objective.encoder, mode)

@@ -10,7 +10,7 @@ import lightning as L
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from arl.config import ConfigError, to_kwargs
+from arl.config import ConfigError, accepted_parameters, check_keys, check_target, check_types, to_kwargs
 from arl.train.checkpoints import AtomicCheckpointIO, check_resumable, last_checkpoint
 
 
@@ -24,6 +24,22 @@ class ConfigInCheckpoint(L.Callback):
         checkpoint["arl_config"] = self.config
 
 
+#: the Trainer arguments arl sets itself (build_trainer)
+SET_HERE = {"logger", "callbacks", "default_root_dir"}
+
+
+def check_trainer_config(cfg: DictConfig) -> None:
+    """``trainer``, ``logger`` and ``callbacks`` as ``build_trainer`` will build them: each
+    key a parameter of Lightning's Trainer or of its section's ``_target_``, of the type
+    it annotates, checked before a run writes anything."""
+    trainer = to_kwargs(cfg.trainer)
+    check_keys(trainer, accepted_parameters(L.Trainer) - SET_HERE, "trainer.")
+    check_types(L.Trainer, trainer, "trainer.")
+    for group in ("logger", "callbacks"):
+        for name in cfg[group]:
+            check_target(cfg[group][name], f"{group}.{name}.")
+
+
 def build_trainer(cfg: DictConfig, run_dir: Path, **overrides) -> L.Trainer:
     loggers = [instantiate(c) for c in cfg.logger.values()]
     callbacks = [instantiate(c) for c in cfg.callbacks.values()] + [ConfigInCheckpoint(cfg)]
@@ -33,9 +49,8 @@ def build_trainer(cfg: DictConfig, run_dir: Path, **overrides) -> L.Trainer:
 
 
 def resume_checkpoint(cfg: DictConfig, run_dir: Path) -> str | None:
+    """The checkpoint a run resumes from, if any (``resume``: auto or never, arl.schema.train)."""
     last = last_checkpoint(run_dir)
-    if cfg.resume not in ("auto", "never"):
-        raise ConfigError(f"resume: '{cfg.resume}' is not one of auto, never")
     if last.exists():
         if cfg.resume == "never":
             raise ConfigError(f"{last}: the run folder already holds a run; use another out_dir or resume=auto")

@@ -26,7 +26,11 @@ from arl.testing.stages import compose_stage
     (["route_min_m=far"], "route_min_m: must be a number >= 0, not 'far'"),
     (["jaywalk_rate=-0.1"], "jaywalk_rate: must be a number in 0..20.0, not -0.1"),
     (["jaywalk_rate=50"], "jaywalk_rate: must be a number in 0..20.0, not 50"),
-    (["lookahead_m=abc"], "lookahead_m: the look-ahead distance of psi must be > 0 metres, not 'abc'"),
+    (["lookahead_m=abc"], "lookahead_m: must be a number, not 'abc'"),
+    (["lookahead_m=0"], "lookahead_m: the look-ahead distance of psi must be > 0 metres, not 0"),
+    (["policy=drunk"], "policy: must be one of expert, random, not 'drunk'"),
+    (["+episods=3"], "episods: unknown key; keys: "),
+    (["weather=snow"], "weather: unknown weather 'snow'; weathers: "),
     (["weather=[]"], "weather: no weather given"),
     (["cameras=[central,roof]"], "cameras: unknown sensor 'roof'"),
 ])

@@ -22,16 +22,16 @@ from arl.nn.compile import compile_encoder, compile_mode
 from arl.registry import registry
 
 from cli_helpers import run_cli
-from arl.testing.stages import compose_stage
+from arl.testing.stages import compose_stage, stage_config
 
 ENCODERS = registry("encoders").names()
 
 
-def test_gpu_trainer_config_composes_for_training_and_probing():
-    from arl.probe.run import TOP_LEVEL as PROBE_KEYS
+def test_gpu_trainer_config_composes_for_training_and_probing(tmp_path):
+    from arl.probe.run import check_config as check_probe
     from arl.train.run import check_config
 
-    cfg = compose_stage("train", "trainer=gpu", "encoder=resnet34", "data.train=DATA", "compile=true")
+    cfg = stage_config("train", tmp_path, "trainer=gpu", "encoder=resnet34", "data.train=DATA", "compile=true")
     check_config(cfg)  # every key is one that something reads
     t = to_kwargs(cfg.trainer)
     assert (t["accelerator"], t["precision"], t["benchmark"]) == ("gpu", "bf16-mixed", True)
@@ -39,8 +39,8 @@ def test_gpu_trainer_config_composes_for_training_and_probing():
     assert compile_mode(cfg.compile) == "default"
     paper = compose_stage("reproduce", "scale=paper").scale
     assert paper.trainer == "gpu" and paper.encoder == "resnet34" and paper.batch_size == 120
-    probe = compose_stage("probe", f"trainer={paper.trainer}", "encoder_ckpt=x", "data.train=a", "data.test=b")
-    assert set(probe) <= PROBE_KEYS and probe.trainer.precision == "bf16-mixed"
+    probe = stage_config("probe", tmp_path, f"trainer={paper.trainer}", "encoder_ckpt=x", "data.train=a", "data.test=b")
+    assert check_probe(probe).trainer.precision == "bf16-mixed"
 
 
 def _metrics(run_dir: Path) -> list[float]:

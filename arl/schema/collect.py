@@ -1,0 +1,38 @@
+"""arl-collect's config (conf/collect.yaml and the dataset presets).
+
+``weather`` takes a weather's name, a set's or a list (arl.sim.scene.weather_set checks
+it); ``town`` and ``traffic`` are checked against the installed towns and their presets."""
+
+from dataclasses import dataclass
+from typing import Any, List, Optional
+
+from omegaconf import MISSING
+
+from arl.schema.fields import at_least, one_of, within
+from arl.schema.train import Section
+
+FRAME_S = 0.05  # the simulator's step (20 fps): a jaywalk rate above 1 / FRAME_S per second is no probability
+
+
+@dataclass
+class Collect:
+    stage: str = MISSING
+    town: str = MISSING
+    traffic: str = MISSING
+    weather: Any = MISSING
+    policy: str = one_of("expert", "random")
+    episodes: int = at_least(1)
+    frames_per_episode: int = at_least(1)
+    cameras: List[str] = MISSING
+    sensor_params: Optional[Section] = MISSING
+    episodes_per_shard: int = at_least(1)
+    route_min_m: float = at_least(0)
+    jaywalk_rate: float = within(0, 1 / FRAME_S)
+    lookahead_m: float = MISSING  # > 0: arl.sim.world.check_lookahead
+    jpeg_quality: int = within(1, 100)
+    workers: int = at_least(1)
+    seed: int = at_least(0)
+    part: int = at_least(0)  # < parts: arl.collect.spec
+    parts: int = at_least(1)
+    progress: bool = MISSING
+    out_dir: str = MISSING

@@ -1,0 +1,45 @@
+"""arl-probe's config (conf/probe.yaml)."""
+
+from dataclasses import dataclass
+from typing import Any, List, Optional
+
+from omegaconf import MISSING
+
+from arl.probe.model import INPUTS
+from arl.schema.fields import above, at_least, needed, one_of, within, word_or_count
+from arl.schema.train import Section
+
+
+@dataclass
+class LabelledData:
+    """``data``: the labelled subset the heads learn from and the set they are tested on."""
+
+    train: str = needed("the labelled subset (arl data subset), e.g. data.train=LABELLED")
+    test: str = needed("the test set, e.g. data.test=TEST")
+    num_workers: Any = word_or_count("auto")
+    shuffle_buffer: int = at_least(0)
+    on_error: str = one_of("raise", "skip")
+
+
+@dataclass
+class Probe:
+    stage: str = MISSING
+    seed: int = at_least(0)
+    out_dir: str = MISSING
+    encoder_ckpt: str = needed("the encoder of an arl-train run, e.g. encoder_ckpt=RUN/encoder.pt")
+    mode: str = one_of("linear", "finetune")
+    inputs: str = one_of(*INPUTS)
+    affordances: List[str] = MISSING
+    data: LabelledData = MISSING
+    steps: int = at_least(1)
+    batch_size: int = at_least(1)
+    lr: float = above(0)
+    lr_milestones: List[int] = MISSING
+    lr_gamma: float = within(0, 1)
+    freeze_bn: bool = MISSING
+    feature_cache: Optional[str] = MISSING
+    label: Optional[str] = MISSING
+    progress: bool = MISSING
+    trainer: Section = MISSING
+    logger: Section = MISSING
+    callbacks: Section = MISSING
