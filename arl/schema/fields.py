@@ -85,7 +85,14 @@ def check(key: str, value, hint, meta, shown=None) -> None:
     """A one-line ConfigError unless ``value`` (of the field's type already) is within the
     field's bounds and choices, a float also finite; the message shows ``shown`` (the
     value as the config gave it, before its conversion) where given."""
-    if not _within(value, meta):
+    if value is None:  # a null the type allowed
+        return
+    if "choices" in meta:  # the project's wording for a name that is none of a few
+        items = list(value) if isinstance(value, (list, tuple, ListConfig)) else [value]
+        for item in items:
+            if not any(item == c and type(item) is type(c) for c in meta["choices"]):
+                raise ConfigError(f"{key}: {item!r} is not one of {', '.join(map(_word, meta['choices']))}")
+    elif not _within(value, meta):
         shown = value if shown is None else shown
         if isinstance(shown, (DictConfig, ListConfig)):
             shown = OmegaConf.to_container(shown)
@@ -93,11 +100,8 @@ def check(key: str, value, hint, meta, shown=None) -> None:
 
 
 def _within(value, meta) -> bool:
-    if value is None or any(value == w for w in meta.get("words", ())):
+    if any(value == w for w in meta.get("words", ())):
         return True
-    if "choices" in meta:
-        items = list(value) if isinstance(value, (list, tuple, ListConfig)) else [value]
-        return all(any(v == c and type(v) is type(c) for c in meta["choices"]) for v in items)
     if not fits(value, meta.get("kind", Any)):
         return False
     if isinstance(value, (int, float)) and not isinstance(value, bool):

@@ -105,7 +105,7 @@ def test_a_bad_value_does_not_poison_the_folder(tmp_path):
     """traffic=jammed and jpeg_quality=500 once failed in the workers, after the folder was
     marked with them, and the fixed command was then refused."""
     out = tmp_path / "data"
-    for bad, line in (("traffic=jammed", "traffic: 'jammed' is not one of town01's presets: empty, regular, dense"),
+    for bad, line in (("traffic=jammed", "traffic: town town01 has no traffic 'jammed'; its presets: empty, regular, dense"),
                       ("jpeg_quality=500", "jpeg_quality: must be a whole number in 1..100, not 500")):
         proc = collect(out, "workers=1", "episodes=1", bad, check=False)
         assert proc.returncode == 2 and proc.stderr.strip().splitlines()[-1] == f"error: {line}"

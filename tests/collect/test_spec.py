@@ -28,7 +28,7 @@ from arl.testing.stages import compose_stage
     (["jaywalk_rate=50"], "jaywalk_rate: must be a number in 0..20.0, not 50"),
     (["lookahead_m=abc"], "lookahead_m: must be a number, not 'abc'"),
     (["lookahead_m=0"], "lookahead_m: the look-ahead distance of psi must be > 0 metres, not 0"),
-    (["policy=drunk"], "policy: must be one of expert, random, not 'drunk'"),
+    (["policy=drunk"], "policy: 'drunk' is not one of expert, random"),
     (["+episods=3"], "episods: unknown key; keys: "),
     (["weather=snow"], "weather: unknown weather 'snow'; weathers: "),
     (["weather=[]"], "weather: no weather given"),

@@ -90,6 +90,20 @@ def test_unknown_town_route_and_key_are_named(tmp_path):
         "error: lookahead_m: the look-ahead distance of psi must be > 0 metres, not -1")
 
 
+@pytest.mark.parametrize("override,line", [
+    ("routes=abc", "routes: must be a whole number, not 'abc'"),
+    ("routes=0", "routes: must be 1..25, not 0"),
+    ("weather=snow", "weather: unknown weather 'snow'; weathers: clear_noon, wet_noon, hard_rain_noon, "
+                     "clear_sunset, wet_sunset, soft_rain_sunset (or train, new, all)"),
+    ("repetitions=0", "repetitions: must be a whole number >= 1, not 0"),
+])
+def test_bad_values_are_one_line_and_write_nothing(tmp_path, override, line):
+    """Issue #15, case 8: routes=abc was a traceback; the others were found after config.yaml was written."""
+    proc = run_cli("arl-drive", override, f"out_dir={tmp_path / 'run'}", check=False)
+    assert proc.returncode == 2 and proc.stderr.strip() == f"error: {line}"
+    assert not (tmp_path / "run").exists()
+
+
 def test_arl_drive_weather_all(tmp_path):
     out = tmp_path / "all"
     run_cli("arl-drive", "weather=all", "traffic=empty", "routes=2", "max_route_m=20", "max_steps=40", "workers=1",

@@ -135,3 +135,47 @@ def test_non_finite_actions_are_refused_not_clipped(action, message):
     assert (env.world.car.x, env.world.car.y, env.world.t) == pose  # nothing moved
     env.step([0.0, 0.5, 0.0])  # and the env drives on
     env.step([3.0, 2.0, -1.0])  # out of range is still clipped, as before
+
+
+@pytest.mark.parametrize("weather,line", [
+    ("snow", "weather: unknown weather 'snow'; weathers: clear_noon, wet_noon, hard_rain_noon, clear_sunset, "
+             "wet_sunset, soft_rain_sunset (or train, new, all)"),
+    ([], "weather: no weather given; weathers: "),
+    (["clear_noon", "fog"], "weather: unknown weather 'fog'; weathers: "),
+])
+def test_an_unknown_weather_fails_at_make(weather, line):
+    """Issue #15, case 8: weather="snow" was accepted by make and failed at the first reset."""
+    from arl.config import ConfigError
+
+    with pytest.raises(ConfigError) as err:
+        gym.make("arl/Town01-v0", weather=weather, sensors=[])
+    assert str(err.value).startswith(line) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("options,line", [
+    ({"route": 999}, 'options["route"]: 999 is not (start lane, start s, goal lane)'),
+    ({"route": (999, 5.0, 3)}, 'options["route"]: (999, 5.0, 3): start lane 999 is not a lane of town01 (0..175)'),
+    ({"route": (3, 5.0, -1)}, 'options["route"]: (3, 5.0, -1): goal lane -1 is not a lane of town01 (0..175)'),
+    ({"route": (3, 500.0, 7)}, 'options["route"]: (3, 500.0, 7): start s 500.0 is not on lane 3 (0..76.0 m)'),
+    ({"route": (3, 5.0, 7.5)}, 'options["route"]: (3, 5.0, 7.5) is not (start lane, start s, goal lane)'),
+    ({"weather": "snow"}, 'options["weather"]: unknown weather \'snow\'; weathers: clear_noon, wet_noon, '
+                          'hard_rain_noon, clear_sunset, wet_sunset, soft_rain_sunset'),
+    ({"weather": "train"}, 'options["weather"]: unknown weather \'train\'; weathers: '),
+    ({"rout": (3, 5.0, 7)}, "options: unknown key 'rout'; keys: route, weather"),
+])
+def test_a_refused_reset_names_the_option_and_leaves_the_env_usable(options, line):
+    """Issue #15, case 8: options={"route": 999} was a traceback, and a failed first reset
+    left the env unusable (gymnasium's passive checker took it as done)."""
+    from arl.config import ConfigError
+    from arl.drive.routes import route_spec
+
+    env = gym.make("arl/Town01-v0", traffic="empty", sensors=[])
+    fresh = gym.make("arl/Town01-v0", traffic="empty", sensors=[])
+    with pytest.raises(ConfigError) as err:
+        env.reset(seed=3, options=options)
+    assert str(err.value).startswith(line) and "\n" not in str(err.value)
+    good = {"route": route_spec("town01", 2), "weather": "wet_noon"}
+    (obs, info), (obs2, info2) = env.reset(seed=3, options=good), fresh.reset(seed=3, options=good)
+    assert info["weather"] == "wet_noon" and info["labels"] == info2["labels"]
+    step, step2 = env.step([0.0, 0.5, 0.0]), fresh.step([0.0, 0.5, 0.0])
+    assert step[4]["labels"] == step2[4]["labels"]  # as if the refused reset never happened

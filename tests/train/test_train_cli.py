@@ -58,6 +58,18 @@ def test_mistyped_keys_are_errors(frames_data, tmp_path, override, needle):
     assert not (tmp_path / "run" / "encoder.pt").exists()
 
 
+@pytest.mark.parametrize("override,line", [
+    ("trainer.max_steps=abc", "trainer.max_steps: must be a whole number, not 'abc'"),
+    ("data.batch_size=-1", "data.batch_size: must be a whole number >= 1, not -1"),
+    ("objective.lr=fast", "objective.lr: must be a number, not 'fast'"),
+])
+def test_bad_values_are_one_line_and_write_nothing(frames_data, tmp_path, override, line):
+    """Issue #15, case 8: these were tracebacks, after the run folder was made."""
+    proc = train(tmp_path / "run", frames_data, override, check=False)
+    assert proc.returncode == 2 and proc.stderr.strip() == f"error: {line}"
+    assert not (tmp_path / "run").exists()  # not even Hydra's .hydra/ and train.log
+
+
 def test_mistyped_key_in_an_experiment_file(frames_data, tmp_path):
     conf = tmp_path / "conf" / "experiment"
     conf.mkdir(parents=True)

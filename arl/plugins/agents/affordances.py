@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from arl.config import ConfigError, accepted_parameters, check_keys
+from arl.config import ConfigError, accepted_parameters, check_keys, check_types
 from arl.drive.agent import require_finite
 from arl.drive.controller import NEEDED, AffordanceController
 from arl.sim.sensor import CENTRAL
@@ -23,6 +23,7 @@ class AffordanceAgent:
     def __init__(self, lateral: dict, longitudinal: dict, affordances: str = "ground_truth",
                  model_ckpt: str | None = None, **controller):
         check_keys(controller, accepted_parameters(AffordanceController) - {"lateral", "longitudinal"}, "agent.")
+        check_types(AffordanceController, controller, "agent.")
         if affordances not in SOURCES:
             raise ConfigError(f"affordances: '{affordances}' is not one of {', '.join(SOURCES)}")
         self.model, self.model_ckpt = None, model_ckpt
