@@ -72,6 +72,27 @@ def test_a_bad_value_is_one_line_naming_it(stage, overrides, line, tmp_path):
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.parametrize("overrides,line", [
+    (["objective.action_weights=[0.5,-0.45,0.05]"], "objective.action_weights: must be 3 numbers >= 0, "
+     "not all 0 (steer, throttle, brake), not [0.5, -0.45, 0.05]"),
+    (["objective.speed_weight=-0.1"], "objective.speed_weight: must be a number in 0..1, not -0.1"),
+    (["objective=forward", "objective.forward_weight=2"], "objective.forward_weight: must be a number in "
+                                                                   "0..1, not 2"),
+    (["objective=inverse", "objective.action_weights=5"], "objective.action_weights: must be 3 numbers "
+                                                                   ">= 0, not all 0 (steer, throttle, brake), not 5"),
+    (["objective.lr=0"], "objective.lr: must be a number > 0, not 0"),
+])
+def test_a_bad_objective_value_is_one_line_before_anything_is_written(overrides, line, tmp_path):
+    """Values only the objective can judge: checked as arl-train builds it, before it writes."""
+    from arl.train.run import run
+
+    cfg = stage_config("train", tmp_path / "run", "data.train=DATA", *overrides)
+    with pytest.raises(ConfigError) as err:
+        run(cfg, tmp_path / "run")
+    assert str(err.value) == line
+    assert not (tmp_path / "run").exists()
+
+
 def test_the_controller_parameters_of_the_agent_are_typed(tmp_path):
     from arl.config import to_kwargs
     from arl.drive.agent import build_agent

@@ -6,10 +6,37 @@ a loss module, and writes only its ``training_step``.
 
 from __future__ import annotations
 
+import math
+
 import lightning as L
 import torch
 
+from arl.config import ConfigError
 from arl.nn.encoder import Encoder
+
+ACTION = ("steer", "throttle", "brake")
+
+
+def check_action_weights(weights) -> tuple[float, ...]:
+    """``objective.action_weights``: one number >= 0 per action column, not all zero (the
+    loss would then train nothing), or a one-line error naming the value."""
+    values = list(weights) if isinstance(weights, (list, tuple)) else weights
+    ok = isinstance(values, list) and len(values) == len(ACTION) and all(_number(v) and v >= 0 for v in values) and any(values)
+    if not ok:
+        raise ConfigError(f"objective.action_weights: must be {len(ACTION)} numbers >= 0, not all 0 "
+                          f"({', '.join(ACTION)}), not {values!r}")
+    return tuple(float(v) for v in values)
+
+
+def check_share(name: str, weight) -> float:
+    """A loss's mixing weight ``objective.<name>`` (``(1 - w) * a + w * b``): a number in 0..1."""
+    if not (_number(weight) and 0 <= weight <= 1):
+        raise ConfigError(f"objective.{name}: must be a number in 0..1, not {weight!r}")
+    return float(weight)
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 class Objective(L.LightningModule):
@@ -23,6 +50,10 @@ class Objective(L.LightningModule):
     def __init__(self, encoder: Encoder, lr: float = 2e-4, lr_milestones: tuple[int, ...] = (75_000,),
                  lr_gamma: float = 0.5, weight_decay: float = 0.0):
         super().__init__()
+        if not (_number(lr) and lr > 0):
+            raise ConfigError(f"objective.lr: must be a number > 0, not {lr!r}")
+        if not (_number(lr_gamma) and 0 < lr_gamma <= 1):
+            raise ConfigError(f"objective.lr_gamma: must be a number in (0, 1], not {lr_gamma!r}")
         self.encoder = encoder
         self.lr, self.lr_milestones, self.lr_gamma, self.weight_decay = lr, list(lr_milestones), lr_gamma, weight_decay
 

@@ -114,5 +114,8 @@ def test_tiny_grid_keeps_where_things_are(tmp_path):
 
 @pytest.mark.parametrize("grid", [[2], [0, 4], [2.5, 4], [True, 4]])
 def test_a_bad_grid_is_one_line(grid):
-    with pytest.raises(ConfigError, match=r"encoder.grid: must be \[rows, columns\] of whole numbers >= 1"):
+    """The encoder's own check ([rows, columns] >= 1), or its signature's (whole numbers)."""
+    import re
+
+    with pytest.raises(ConfigError, match=rf"^encoder\.grid: must be .*whole numbers.*, not {re.escape(str(grid))}$"):
         build_plugin("encoders", {"name": "tiny", "grid": grid})

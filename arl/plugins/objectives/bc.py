@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from arl.nn.encoder import mlp
 from arl.nn.losses import BCLoss
-from arl.objectives.module import Objective
+from arl.objectives.module import Objective, check_action_weights, check_share
 
 
 class BehaviourCloning(Objective):
@@ -15,7 +15,7 @@ class BehaviourCloning(Objective):
         super().__init__(encoder, **optim)
         self.action_head = mlp(encoder.out_dim, 256, 256, 3, dropout_before_last=dropout)
         self.speed_head = mlp(encoder.image_dim, 256, 256, 1, dropout_before_last=dropout)
-        self.loss = BCLoss(action_weights, speed_weight)
+        self.loss = BCLoss(check_action_weights(action_weights), check_share("speed_weight", speed_weight))
 
     def training_step(self, batch, batch_idx):
         z, feat = self.encode_view(batch, return_image_features=True)

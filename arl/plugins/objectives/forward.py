@@ -6,7 +6,7 @@ import torch
 
 from arl.nn.encoder import mlp
 from arl.nn.losses import ForwardLoss
-from arl.objectives.module import Objective
+from arl.objectives.module import Objective, check_action_weights, check_share
 
 
 class ForwardModel(Objective):
@@ -27,7 +27,7 @@ class ForwardModel(Objective):
         self.action_mlp = mlp(3, 512, 256, d)
         self.forward_head = mlp(2 * d, d)
         self.inverse_head = mlp(2 * d, 512, 256, 256, 3)
-        self.loss = ForwardLoss(action_weights, forward_weight)
+        self.loss = ForwardLoss(check_action_weights(action_weights), check_share("forward_weight", forward_weight))
         self.stop_target_grad = stop_target_grad
 
     def training_step(self, batch, batch_idx):

@@ -6,7 +6,7 @@ import torch
 
 from arl.nn.encoder import mlp
 from arl.nn.losses import WeightedL1
-from arl.objectives.module import Objective
+from arl.objectives.module import Objective, check_action_weights
 
 
 class InverseModel(Objective):
@@ -17,7 +17,7 @@ class InverseModel(Objective):
     def __init__(self, encoder, action_weights=(0.5, 0.45, 0.05), **optim):
         super().__init__(encoder, **optim)
         self.inverse_head = mlp(2 * encoder.out_dim, 512, 256, 256, 3)
-        self.loss = WeightedL1(action_weights)
+        self.loss = WeightedL1(check_action_weights(action_weights))
 
     def training_step(self, batch, batch_idx):
         z_t, z_tk = self.encode_view(batch["t"]), self.encode_view(batch["tk"])
