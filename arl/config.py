@@ -106,14 +106,21 @@ def plugin_parameters(group: str, section: DictConfig | dict, where: str | None 
                           f"configures; installed: {', '.join(reg.names())}")
     name = params.pop("name")
     cls = reg.get(name)
+    check_parameters(cls, params, f"{where}.", reg.origin(name), hidden=set(given) | {"encoder"})
+    return cls, params
+
+
+def check_parameters(cls, params: dict, prefix: str, origin: str, hidden: set[str] = frozenset()) -> None:
+    """Each key of ``params`` a parameter of ``cls`` (``origin`` names it in the message,
+    which lists the parameters but the ``hidden`` ones the caller passes itself), each
+    value of the type the parameter annotates."""
     allowed = accepted_parameters(cls)
     if allowed is not None:
         unknown = sorted(set(params) - allowed)
         if unknown:
-            raise ConfigError(f"{where}.{unknown[0]}: not a parameter of {reg.origin(name)}; "
-                              f"parameters: {', '.join(sorted(allowed - set(given) - {'encoder'}))}")
-    check_types(cls, params, f"{where}.")
-    return cls, params
+            raise ConfigError(f"{prefix}{unknown[0]}: not a parameter of {origin}; "
+                              f"parameters: {', '.join(sorted(allowed - set(hidden)))}")
+    check_types(cls, params, prefix)
 
 
 def _config_named(kind: str) -> str:
@@ -166,13 +173,7 @@ def check_target(section: DictConfig | dict, prefix: str) -> None:
         cls = get_class(target)
     except Exception:  # noqa: BLE001  (ImportError, AttributeError, ValueError: hydra's wording)
         raise ConfigError(f"{prefix}_target_: cannot import '{target}'") from None
-    allowed = accepted_parameters(cls)
-    if allowed is not None:
-        unknown = sorted(set(params) - allowed)
-        if unknown:
-            raise ConfigError(f"{prefix}{unknown[0]}: not a parameter of {target}; "
-                              f"parameters: {', '.join(sorted(allowed))}")
-    check_types(cls, params, prefix)
+    check_parameters(cls, params, prefix, target)
 
 
 def check_keys(section: DictConfig | dict, allowed, where: str) -> None:

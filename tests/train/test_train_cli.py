@@ -46,28 +46,22 @@ def test_outputs_of_a_run(frames_data, tmp_path):
     assert steps == [0, 1, 2, 3]
 
 
-@pytest.mark.parametrize("override,needle", [
-    ("trainer.max_stepz=3", "max_stepz"),
+@pytest.mark.parametrize("override,message", [
+    ("trainer.max_stepz=3", "max_stepz"),  # Hydra's own error: no config has the key
     ("objective.speed_wieght=0.1", "speed_wieght"),
     ("data.bach_size=4", "bach_size"),
+    ("trainer.max_steps=abc", "error: trainer.max_steps: must be a whole number, not 'abc'"),
+    ("data.batch_size=-1", "error: data.batch_size: must be a whole number >= 1, not -1"),
+    ("objective.lr=fast", "error: objective.lr: must be a number, not 'fast'"),
 ])
-def test_mistyped_keys_are_errors(frames_data, tmp_path, override, needle):
+def test_mistyped_keys_and_bad_values_are_errors(frames_data, tmp_path, override, message):
+    """A bad value (issue #15, case 8: these were tracebacks, after the run folder was made)
+    is arl's one line; neither leaves a run folder, not even Hydra's .hydra/ and train.log."""
     proc = train(tmp_path / "run", frames_data, override, check=False)
-    assert proc.returncode != 0
-    assert needle in proc.stderr
-    assert not (tmp_path / "run" / "encoder.pt").exists()
-
-
-@pytest.mark.parametrize("override,line", [
-    ("trainer.max_steps=abc", "trainer.max_steps: must be a whole number, not 'abc'"),
-    ("data.batch_size=-1", "data.batch_size: must be a whole number >= 1, not -1"),
-    ("objective.lr=fast", "objective.lr: must be a number, not 'fast'"),
-])
-def test_bad_values_are_one_line_and_write_nothing(frames_data, tmp_path, override, line):
-    """Issue #15, case 8: these were tracebacks, after the run folder was made."""
-    proc = train(tmp_path / "run", frames_data, override, check=False)
-    assert proc.returncode == 2 and proc.stderr.strip() == f"error: {line}"
-    assert not (tmp_path / "run").exists()  # not even Hydra's .hydra/ and train.log
+    assert proc.returncode != 0 and message in proc.stderr
+    if message.startswith("error: "):
+        assert proc.returncode == 2 and proc.stderr.strip() == message
+    assert not (tmp_path / "run").exists()
 
 
 def test_mistyped_key_in_an_experiment_file(frames_data, tmp_path):
