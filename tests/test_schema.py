@@ -8,7 +8,7 @@ from omegaconf import OmegaConf
 from arl.config import ConfigError, accepted_parameters, check_types
 from arl.train.trainer import SET_HERE
 from arl.schema.hints import describe, fits
-from arl.testing.stages import check_stage, stage_config
+from arl.testing.stages import check_stage, compose_stage, stage_config
 
 GIVEN = {"probe": ["encoder_ckpt=RUN/encoder.pt", "data.train=LABELLED", "data.test=TEST"], "report": ["runs=RUNS"]}
 
@@ -110,6 +110,17 @@ def test_values_are_converted_and_nothing_is_added(tmp_path):
     typed = check_stage("reproduce", recipe)  # its probe: leaves out inputs, its drive: end_to_end
     assert set(typed.probe) == {"mode", "seeds", "encoder_seeds"} and "end_to_end" not in typed.drive
     assert OmegaConf.to_yaml(typed) == OmegaConf.to_yaml(recipe)
+
+
+def test_the_run_folder_time_is_the_one_hydra_resolved(tmp_path):
+    """${now:...} is resolved once per config (Hydra named the run folder with it): the
+    typed config keeps that time, so config.yaml names the folder the run is in."""
+    import time
+
+    cfg = compose_stage("report", "runs=RUNS", "out_dir=${now:%H-%M-%S-%f}")
+    first = cfg.out_dir
+    time.sleep(0.01)
+    assert check_stage("report", cfg).out_dir == first
 
 
 def test_an_interpolated_value_is_typed_when_resolved(tmp_path, monkeypatch):

@@ -36,6 +36,7 @@ def typed(cfg: DictConfig, schema: type) -> DictConfig:
     out = OmegaConf.create(_same_keys(OmegaConf.to_container(merged, resolve=False),
                                       OmegaConf.to_container(cfg, resolve=False)))
     OmegaConf.set_struct(out, True)
+    OmegaConf.copy_cache(cfg, out)  # ${now:...} as Hydra resolved it for the run folder
     return out
 
 
