@@ -93,6 +93,15 @@ def test_a_bad_objective_value_is_one_line_before_anything_is_written(overrides,
     assert not (tmp_path / "run").exists()
 
 
+def test_data_train_is_needed_only_by_an_objective_that_trains(tmp_path):
+    from arl.train.run import run
+
+    with pytest.raises(ConfigError, match=r"^data.train: is not set; give the dataset folder, e.g. data.train=DATA$"):
+        run(stage_config("train", tmp_path / "bc"), tmp_path / "bc")
+    assert not (tmp_path / "bc").exists()
+    assert run(stage_config("train", tmp_path / "none", "objective=none"), tmp_path / "none")["steps"] == 0
+
+
 def test_the_controller_parameters_of_the_agent_are_typed(tmp_path):
     from arl.config import to_kwargs
     from arl.drive.agent import build_agent
