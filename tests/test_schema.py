@@ -93,6 +93,23 @@ def test_a_bad_objective_value_is_one_line_before_anything_is_written(overrides,
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.parametrize("overrides,line", [
+    (["routes=0"], "routes: must be 1..25, not 0"),
+    (["route=25"], "route: town01 has routes 0..24, not 25"),
+    (["repetitions=0"], "repetitions: must be a whole number >= 1, not 0"),
+    (["traffic=[empty,jammed]"], "traffic: town town01 has no traffic 'jammed'; its presets: empty, regular, dense"),
+    (["weathers_per_route=some"], "weathers_per_route: 'some' is not one of all, one"),
+])
+def test_a_bad_drive_value_is_one_line_before_anything_is_written(overrides, line, tmp_path):
+    """Values the town or the benchmark judge: checked before arl-drive writes config.yaml."""
+    from arl.drive.run import run
+
+    with pytest.raises(ConfigError) as err:
+        run(stage_config("drive", tmp_path / "run", *overrides), tmp_path / "run")
+    assert str(err.value) == line
+    assert not (tmp_path / "run").exists()
+
+
 def test_data_train_is_needed_only_by_an_objective_that_trains(tmp_path):
     from arl.train.run import run
 

@@ -92,13 +92,12 @@ def test_unknown_town_route_and_key_are_named(tmp_path):
 
 @pytest.mark.parametrize("override,line", [
     ("routes=abc", "routes: must be a whole number, not 'abc'"),
-    ("routes=0", "routes: must be 1..25, not 0"),
     ("weather=snow", "weather: unknown weather 'snow'; weathers: clear_noon, wet_noon, hard_rain_noon, "
                      "clear_sunset, wet_sunset, soft_rain_sunset (or train, new, all)"),
-    ("repetitions=0", "repetitions: must be a whole number >= 1, not 0"),
 ])
 def test_bad_values_are_one_line_and_write_nothing(tmp_path, override, line):
-    """Issue #15, case 8: routes=abc was a traceback; the others were found after config.yaml was written."""
+    """Issue #15, case 8: routes=abc was a traceback, weather=snow found after config.yaml
+    was written (tests/test_schema.py has the others, in-process)."""
     proc = run_cli("arl-drive", override, f"out_dir={tmp_path / 'run'}", check=False)
     assert proc.returncode == 2 and proc.stderr.strip() == f"error: {line}"
     assert not (tmp_path / "run").exists()

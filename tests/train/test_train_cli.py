@@ -52,7 +52,6 @@ def test_outputs_of_a_run(frames_data, tmp_path):
     ("data.bach_size=4", "bach_size"),
     ("trainer.max_steps=abc", "error: trainer.max_steps: must be a whole number, not 'abc'"),
     ("data.batch_size=-1", "error: data.batch_size: must be a whole number >= 1, not -1"),
-    ("objective.lr=fast", "error: objective.lr: must be a number, not 'fast'"),
 ])
 def test_mistyped_keys_and_bad_values_are_errors(frames_data, tmp_path, override, message):
     """A bad value (issue #15, case 8: these were tracebacks, after the run folder was made)
