@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import sys
+from typing import Iterator, TextIO
 
 
 def _loader(args):
@@ -13,8 +16,8 @@ def _loader(args):
         return loader.run(args.data, repeats=args.repeats)
     if not args.data:
         raise SystemExit("error: arl bench loader --workers needs --data DATA (a dataset folder)")
-    rows = loader.with_workers(args.data, workers=[int(w) for w in args.workers], batch_size=args.batch_size, cameras=args.cameras,
-                               modes=args.modes, decodes=args.decode, windows=args.repeats)
+    rows = loader.with_workers(args.data, workers=[int(w) for w in args.workers], batch_size=args.batch_size,
+                               cameras=args.cameras, modes=args.modes, decodes=args.decode, windows=args.repeats)
     if "device" not in args.decode:
         return rows
     return _chain(rows, loader.device_decode(args.data, batch_size=args.batch_size, repeats=args.repeats))
@@ -66,7 +69,8 @@ COMMANDS = {
     "sim": (_simple("sim", repeats="repeats"), "simulator frames/s per core by town, traffic and cameras"),
     "collect": (_simple("collect", repeats="repeats"), "arl-collect frames/s with 1 and 2 workers, bytes per frame"),
     "probe": (_simple("probe", repeats="repeats"), "a linear probe on 36,000 cached features; feature extraction"),
-    "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(repeats=args.repeats, full=not args.quick),
+    "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(repeats=args.repeats,
+                                                                              full=not args.quick),
               "model-driven frames/s; the ground-truth benchmark's time"),
     "pipeline": (_pipeline, "every stage at a scale's settings on small data (a smoke run), each stage timed"),
 }
@@ -93,7 +97,8 @@ def add_parser(sub) -> None:
     bench.add_argument("--objectives", nargs="+", default=["bc"], help="train --data")
     bench.add_argument("--precision", nargs="+", help="train --data: trainer.precision values "
                                                        "(default bf16-mixed on a GPU, 32-true on a CPU)")
-    bench.add_argument("--compile", nargs="+", default=["false"], help="train --data: compile values (false, true, a mode)")
+    bench.add_argument("--compile", nargs="+", default=["false"],
+                       help="train --data: compile values (false, true, a mode)")
     bench.add_argument("--warmup", type=int, default=20, help="train --data: steps before the timed windows")
     bench.add_argument("--device", choices=["cuda", "cpu"], help="train: default cuda when there is one")
     bench.add_argument("--out", help="train --data: keep the arl-train run folders here")
@@ -108,6 +113,32 @@ def add_parser(sub) -> None:
     bench.set_defaults(func=main)
 
 
+@contextlib.contextmanager
+def rows_out() -> Iterator[TextIO]:
+    """The stream for the JSON lines, with everything else that would reach stdout sent
+    to stderr meanwhile: this process's prints and Lightning's progress bar (which draws
+    on stdout), and the output of the processes it starts (file descriptor 1)."""
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a stdout without a descriptor (a test's capture)
+        fd = None
+    if fd != 1:
+        rows = sys.stdout
+        with contextlib.redirect_stdout(sys.stderr):
+            yield rows
+        return
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        with os.fdopen(os.dup(saved), "w", buffering=1) as rows, contextlib.redirect_stdout(sys.stderr):
+            yield rows
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def main(args) -> None:
     """Prints each row as it comes; a pipeline row with ``ok: false`` ends with exit code 1."""
     if args.what == "pipeline" and not args.work:
@@ -115,9 +146,10 @@ def main(args) -> None:
     if args.batch_size is None and args.what != "pipeline":
         args.batch_size = 120
     failed = False
-    for row in COMMANDS[args.what][0](args):
-        print(json.dumps(row), flush=True)
-        failed = failed or row.get("ok") is False
+    with rows_out() as out:
+        for row in COMMANDS[args.what][0](args):
+            print(json.dumps(row), file=out, flush=True)
+            failed = failed or row.get("ok") is False
     if failed:
         print(f"error: arl bench {args.what}: a stage failed (see its row's error)", file=sys.stderr)
         raise SystemExit(1)

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import simplejpeg
 
+from arl.progress import bar
+
 from .format import DatasetError, read_manifest
 from .scan import sample_meta, shard_samples, shard_sha256
 from .sensors import dataset_sensors
@@ -127,7 +129,7 @@ def _check_shard(path: Path, entry: dict, sensors: dict, keys: dict, episodes: _
     return frames, seen
 
 
-def check_dataset(folder: str | Path) -> list[Problem]:
+def check_dataset(folder: str | Path, progress: bool | None = False) -> list[Problem]:
     """All contract problems of a dataset folder; empty when it is clean."""
     folder = Path(folder)
     try:
@@ -142,8 +144,11 @@ def check_dataset(folder: str | Path) -> list[Problem]:
     keys: dict[str, str] = {}
     episodes = _Episodes()
     sensors = dataset_sensors(manifest)
-    read = [_check_shard(folder / entry["name"], entry, sensors, keys, episodes, problems)
-            for entry in manifest["shards"]]
+    read = []
+    with bar(total=manifest.get("frames"), desc=f"check {folder.name}", unit="frame", enabled=progress) as frames:
+        for entry in manifest["shards"]:
+            read.append(_check_shard(folder / entry["name"], entry, sensors, keys, episodes, problems))
+            frames.update(entry.get("frames", 0))
     if None in read:
         return problems
     frames = sum(n for n, _ in read)

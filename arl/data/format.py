@@ -50,7 +50,7 @@ _META_SET, _ACTION_SET, _AFFORDANCE_SET = set(META_KEYS), set(ACTION_KEYS), set(
 
 
 def regime(psi: float, split_rad: float = REGIME_SPLIT_RAD) -> str:
-    """The regime of a ground-truth psi (> 0 when the route ahead lies right of the nose)."""
+    """The regime of a ground-truth psi (docs/conventions.md)."""
     return "left" if psi < -split_rad else "right" if psi > split_rad else "straight"
 
 
@@ -113,7 +113,8 @@ def read_manifest(folder: str | Path) -> dict:
     if manifest["format"] != FORMAT_NAME:
         raise DatasetError(f"{path}: format '{manifest['format']}' is not '{FORMAT_NAME}'")
     if manifest["version"] > FORMAT_VERSION:
-        raise DatasetError(f"{path}: format version {manifest['version']} is newer than this arl reads ({FORMAT_VERSION})")
+        raise DatasetError(f"{path}: format version {manifest['version']} is newer than this arl reads "
+                           f"({FORMAT_VERSION})")
     if manifest["version"] < FORMAT_VERSION:
         raise DatasetError(f"{folder}: dataset format version {manifest['version']} is older than this arl reads "
                            f"({FORMAT_VERSION}: psi to the route point ahead, labels in meta.json); collect it again")

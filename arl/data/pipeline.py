@@ -119,11 +119,9 @@ def decode_frame(raw: dict, sensors: dict, errors, keep_jpeg: bool = False) -> d
 
 def view(fr: dict, cam: str, yaw: float | None) -> dict:
     """The frame as seen from ``cam``, turned ``yaw`` degrees from the heading (its
-    sensor's ``yaw_deg``; None for a sensor that keeps the car's action and angles). A
-    camera yawed right (yaw > 0) sees the route point ahead, and the lane direction,
-    further left: the angles the car sees (> 0 to the right, arl.sim.scene) drop by its
-    yaw, and the steering gets the original's correction back towards the route, with
-    the same sign."""
+    sensor's ``yaw_deg``; None for a sensor that keeps the car's action and angles): its
+    angles and steering as docs/conventions.md says a lateral view's are (shifted by the
+    camera's yaw; the original's steering correction back towards the route)."""
     steer, throttle, brake = fr["action"]
     psi = float(fr["affordances"]["relative_angle"])
     meta = fr["meta"]

@@ -101,3 +101,4 @@ class Experiment:
     launcher: str = MISSING
     workers: int = at_least(1)
     dry_run: bool = MISSING
+    status: bool = MISSING

@@ -15,4 +15,5 @@ class Report:
     kind: str = one_of("auto", "probe", "drive", "loss")
     title: str = MISSING
     name: str = MISSING
+    progress: bool = MISSING
     out_dir: str = MISSING

@@ -98,14 +98,16 @@ def test_other_config_into_the_same_folder_is_refused(reference, tmp_path):
     collect(out, "workers=1", "episodes=1")
     proc = collect(out, "workers=1", "episodes=1", "seed=5", check=False)
     assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines()[-1] == f"error: {out}: was collected with seed=0, not 5; use another out_dir, or the same config to resume"
+    assert proc.stderr.strip().splitlines()[-1] == (f"error: {out}: was collected with seed=0, not 5; "
+                                                    "use another out_dir, or the same config to resume")
 
 
 def test_a_bad_value_does_not_poison_the_folder(tmp_path):
     """traffic=jammed and jpeg_quality=500 once failed in the workers, after the folder was
     marked with them, and the fixed command was then refused."""
     out = tmp_path / "data"
-    for bad, line in (("traffic=jammed", "traffic: town town01 has no traffic 'jammed'; its presets: empty, regular, dense"),
+    for bad, line in (("traffic=jammed", "traffic: town town01 has no traffic 'jammed'; "
+                                         "its presets: empty, regular, dense"),
                       ("jpeg_quality=500", "jpeg_quality: must be a whole number in 1..100, not 500")):
         proc = collect(out, "workers=1", "episodes=1", bad, check=False)
         assert proc.returncode == 2 and proc.stderr.strip().splitlines()[-1] == f"error: {line}"
@@ -127,12 +129,12 @@ def test_unwritable_folder_is_one_line(tmp_path):
                                              ("cameras=[left]", "central camera is required"),
                                              ("episods=3", "episods"),
                                              ("cameras=[central,sonar]", "cameras: unknown sensor 'sonar'; sensors: "),
-                                             ("traffic=rush", "traffic: town town01 has no traffic 'rush'; its presets: "
-                                                              "empty, regular, dense"),
+                                             ("traffic=rush", "traffic: town town01 has no traffic 'rush'; "
+                                                              "its presets: empty, regular, dense"),
                                              ("sensor_params={left:{fov_deg:90}}",
                                               "sensor_params.left: 'left' is not collected; cameras: central"),
-                                             ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be > 0 "
-                                                               "metres, not 0")])
+                                             ("lookahead_m=0", "lookahead_m: the look-ahead distance of psi must be "
+                                                               "> 0 metres, not 0")])
 def test_bad_config(tmp_path, override, needle):
     proc = collect(tmp_path / "x", override, check=False)
     assert proc.returncode != 0 and needle in proc.stderr

@@ -173,7 +173,8 @@ def test_check_finds_split_episodes_and_duplicate_keys(tmp_path):
     assert [str(p) for p in check_dataset(tmp_path)] == [
         f"{b}: sample 'e000001_f000005': episode 1 is split across shards (also in {a})"]
     _rewrite(b, lambda n, d: (n.replace("e000001_f000005", "e000000_f000005"), d))
-    assert any(p.file == str(b) and "'e000000_f000005': key is not unique" in p.problem for p in check_dataset(tmp_path))
+    assert any(p.file == str(b) and "'e000000_f000005': key is not unique" in p.problem
+               for p in check_dataset(tmp_path))
 
 
 def test_check_reports_an_unusable_manifest(tmp_path):
@@ -434,7 +435,8 @@ def test_a_dataset_of_an_older_format_version_is_one_line_to_collect_again(clean
         read_manifest(old)
     assert _cli("data", "stats", str(old)) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith(f"error: {old}: dataset format version 1") and "collect it again" in err[0]
+    assert len(err) == 1 and err[0].startswith(f"error: {old}: dataset format version 1")
+    assert "collect it again" in err[0]
 
 
 @pytest.fixture(scope="module")
@@ -503,3 +505,20 @@ def test_a_one_percent_subset_holds_positives_of_every_affordance(hazards, tmp_p
     assert _cli("data", "subset", str(hazards), "--fraction", "0.01", "--oversample", "0",
                 "--out", str(tmp_path / "bad")) == 2
     assert "oversample must be a factor above 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("tool", ["check", "stats", "subset", "merge", "import-carla"])
+def test_data_tools_show_a_progress_bar_on_stderr_when_asked(clean, tmp_path, capsys, tool):
+    """--progress shows the bar, on stderr (stdout keeps the result); --no-progress, or
+    no terminal (as here), none."""
+    src = str(_carla_source(tmp_path / "carla")) if tool == "import-carla" else str(clean)
+    args = {"check": [], "stats": [], "subset": ["--fraction", "0.5"], "merge": [], "import-carla": []}[tool]
+    runs = []
+    for flag in ("--progress", "--no-progress", None):
+        out = ["--out", str(tmp_path / f"out{len(runs)}")] if tool in ("subset", "merge", "import-carla") else []
+        assert _cli("data", tool, src, *args, *out, *([flag] if flag else [])) == 0
+        runs.append(capsys.readouterr())
+    unit = "episode" if tool == "import-carla" else "frame"
+    assert f"{unit}/s]" in runs[0].err and "%|" in runs[0].err
+    assert "%|" not in runs[0].out and runs[0].out == runs[1].out.replace("out1", "out0")
+    assert runs[1].err == runs[2].err == ""

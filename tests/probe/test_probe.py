@@ -77,13 +77,15 @@ def test_linear_probe_recovers_a_known_answer():
     labels = {"pedestrian_hazard": (z[:, 0] > 1.0).long(), "vehicle_hazard": (z[:, 1] + z[:, 2] > 0).long(),
               "red_light": (z[:, 3] < -0.5).long(), "relative_angle": z @ w * 0.2}
     torch.manual_seed(0)  # the heads' initial weights, as arl-probe seeds them (not whatever earlier tests left)
-    model = AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR), "linear")
+    model = AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR),
+                            "linear")
     train = {"z": z[:20000], "labels": {k: v[:20000] for k, v in labels.items()}}
     fit_linear(model, train, steps=4000, batch_size=120, lr=1e-2, lr_milestones=[3000], lr_gamma=0.2, seed=0,
                progress=False)
     from arl.probe.run import evaluate
     with torch.no_grad():
-        metrics, _ = evaluate(model.affordances, model.forward_features(z[20000:]), {k: v[20000:] for k, v in labels.items()})
+        metrics, _ = evaluate(model.affordances, model.forward_features(z[20000:]),
+                              {k: v[20000:] for k, v in labels.items()})
     for name in FOUR[:3]:
         assert metrics[name]["f1"] > 0.9, (name, metrics[name])
     predict_zero = float(labels["relative_angle"][20000:].abs().mean()) * 180 / math.pi
@@ -144,7 +146,8 @@ def _encoder_run(tmp_path, objective, frames_data, steps=2):
     run = tmp_path / f"enc_{objective}"
     run.mkdir()
     save_encoder(obj.encoder, {"name": "tiny", **plugin_config("encoder", "tiny")}, run)
-    (run / "config.yaml").write_text(yaml.safe_dump({"objective": {"name": objective}, "data": {"train": str(frames_data)}}))
+    (run / "config.yaml").write_text(yaml.safe_dump({"objective": {"name": objective},
+                                                     "data": {"train": str(frames_data)}}))
     return run / "encoder.pt"
 
 
@@ -159,7 +162,8 @@ def test_linear_probe_on_an_encoder_of_each_objective(objective, frames_data, tm
 
     ckpt = _encoder_run(tmp_path, objective, frames_data)
     out = tmp_path / "probe"
-    run(_probe_cfg(out, f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", "steps=100"), out)
+    run(_probe_cfg(out, f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}",
+                   "steps=100"), out)
     metrics = json.loads((out / "metrics.json").read_text())
     assert set(metrics) == set(FOUR)
     assert 0 <= metrics["red_light"]["f1"] <= 1 and metrics["relative_angle"]["mae_deg"]["all"] >= 0
@@ -271,7 +275,7 @@ def test_an_image_only_model_gets_no_speed_or_command():
         model = AffordanceModel(enc, {"name": "tiny"}, affordances_by_name(FOUR), "finetune", inputs).eval()
         calls = []
         for part in (enc.speed_mlp, enc.command_mlp):
-            part.register_forward_hook(lambda *a: calls.append(1))
+            part.register_forward_hook(lambda *a, calls=calls: calls.append(1))
         with torch.no_grad():
             a, b = model(image, speed, command), model(image, speed.flip(0) + 3, (command + 1) % 4)
         same = all(torch.equal(a[k], b[k]) for k in a)
@@ -297,7 +301,8 @@ def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, 
         assert json.loads((out / "probe.json").read_text())["inputs"] == inputs
         model = AffordanceModel.load(out)
         assert model.inputs == inputs
-        pred = [model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, v), np.full(2, c)) for v, c in ((0, 0), (8, 3))]
+        pred = [model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, v), np.full(2, c))
+                for v, c in ((0, 0), (8, 3))]
         if inputs == "image":
             assert all(np.array_equal(pred[0][k], pred[1][k]) for k in FOUR)
     if mode == "linear":
@@ -305,7 +310,8 @@ def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, 
 
 
 def test_report_puts_image_only_rows_below_their_joint_rows(tmp_path):
-    for label, inputs, f1 in (("bc", "image", 0.5), ("none", "joint", 0.2), ("bc", "joint", 0.9), ("none", "image", 0.1)):
+    for label, inputs, f1 in (("bc", "image", 0.5), ("none", "joint", 0.2), ("bc", "joint", 0.9),
+                              ("none", "image", 0.1)):
         run = tmp_path / f"{label}_{inputs}"
         run.mkdir()
         (run / "metrics.json").write_text(json.dumps({"red_light": {"f1": f1}}))
@@ -381,8 +387,9 @@ def test_a_plugin_label_out_of_its_kind_is_named(frames_data, tmp_path):
     registry("affordances").register("progress", AngleAffordance("progress", key="labels.route_progress"))
     try:
         assert len(read_labels(frames_data, affordances_by_name(["progress"]))["progress"]) == 160
-        with pytest.raises(DatasetError, match=rf"^{shard}: sample 'e000001_f000003': label 'labels.route_progress' of "
-                                               r"affordance 'progress' \(registered in-process\): 'far' is not a number$"):
+        with pytest.raises(DatasetError, match=rf"^{shard}: sample 'e000001_f000003': label "
+                                               r"'labels.route_progress' of affordance 'progress' "
+                                               r"\(registered in-process\): 'far' is not a number$"):
             read_labels(data, affordances_by_name(["progress"]))
     finally:
         registry("affordances").unregister("progress")

@@ -175,7 +175,7 @@ def test_a_refused_reset_names_the_option_and_leaves_the_env_usable(options, lin
         env.reset(seed=3, options=options)
     assert str(err.value).startswith(line) and "\n" not in str(err.value)
     good = {"route": route_spec("town01", 2), "weather": "wet_noon"}
-    (obs, info), (obs2, info2) = env.reset(seed=3, options=good), fresh.reset(seed=3, options=good)
+    (_, info), (_, info2) = env.reset(seed=3, options=good), fresh.reset(seed=3, options=good)
     assert info["weather"] == "wet_noon" and info["labels"] == info2["labels"]
     step, step2 = env.step([0.0, 0.5, 0.0]), fresh.step([0.0, 0.5, 0.0])
     assert step[4]["labels"] == step2[4]["labels"]  # as if the refused reset never happened

@@ -1,5 +1,9 @@
 """The three RGB cameras of the paper's data collection, as ``arl.sensors`` plugins
-(the camera itself is :class:`arl.sim.camera.Camera`)."""
+(the camera itself is :class:`arl.sim.camera.Camera`).
+
+Their crop, size, field of view, mount and yaws are the reference's, as
+docs/conventions.md lists them.
+"""
 
 from __future__ import annotations
 
