@@ -10,7 +10,10 @@ from arl.train.trainer import SET_HERE
 from arl.schema.hints import describe, fits
 from arl.testing.stages import check_stage, compose_stage, stage_config
 
-GIVEN = {"probe": ["encoder_ckpt=RUN/encoder.pt", "data.train=LABELLED", "data.test=TEST"], "report": ["runs=RUNS"]}
+GIVEN = {"train": ["data.train=DATA"], "report": ["runs=RUNS"],
+         "probe": ["encoder_ckpt=RUN/encoder.pt", "data.train=LABELLED", "data.test=TEST"]}
+RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.run", "collect": "arl.collect.run",
+        "report": "arl.report.run", "reproduce": "arl.experiment.run"}
 
 
 @pytest.mark.parametrize("stage,overrides,line", [
@@ -63,49 +66,30 @@ GIVEN = {"probe": ["encoder_ckpt=RUN/encoder.pt", "data.train=LABELLED", "data.t
     ("reproduce", ["recipe=supp_bc_driving_vs_pretraining", "drive.end_to_end=[bcc]"],
      "drive.end_to_end: 'bcc' is not the label of a pretrain row (bc)"),
     ("reproduce", ["probe=5"], "probe: must be a mapping or null, not 5"),
+    # values only the objective judges, as arl-train builds it
+    ("train", ["objective.action_weights=[0.5,-0.45,0.05]"], "objective.action_weights: must be 3 numbers >= 0, "
+     "not all 0 (steer, throttle, brake), not [0.5, -0.45, 0.05]"),
+    ("train", ["objective.speed_weight=-0.1"], "objective.speed_weight: must be a number in 0..1, not -0.1"),
+    ("train", ["objective=forward", "objective.forward_weight=2"], "objective.forward_weight: must be a number "
+                                                                   "in 0..1, not 2"),
+    ("train", ["objective=inverse", "objective.action_weights=5"], "objective.action_weights: must be 3 numbers "
+                                                                   ">= 0, not all 0 (steer, throttle, brake), not 5"),
+    ("train", ["objective.lr=0"], "objective.lr: must be a number > 0, not 0"),
+    # values the town or the benchmark judge
+    ("drive", ["routes=0"], "routes: must be 1..25, not 0"),
+    ("drive", ["route=25"], "route: town01 has routes 0..24, not 25"),
+    ("drive", ["repetitions=0"], "repetitions: must be a whole number >= 1, not 0"),
+    ("drive", ["traffic=[empty,jammed]"], "traffic: town town01 has no traffic 'jammed'; its presets: empty, "
+                                          "regular, dense"),
+    ("drive", ["weathers_per_route=some"], "weathers_per_route: 'some' is not one of all, one"),
 ])
-def test_a_bad_value_is_one_line_naming_it(stage, overrides, line, tmp_path):
+def test_a_bad_value_is_one_line_and_the_stage_writes_nothing(stage, overrides, line, tmp_path):
+    """The stage's run() as its console script calls it: the one line, and no run folder."""
+    import importlib
+
     cfg = stage_config(stage, tmp_path / "run", *GIVEN.get(stage, []), *overrides)
     with pytest.raises(ConfigError) as err:
-        check_stage(stage, cfg)
-    assert str(err.value) == line
-    assert not (tmp_path / "run").exists()
-
-
-@pytest.mark.parametrize("overrides,line", [
-    (["objective.action_weights=[0.5,-0.45,0.05]"], "objective.action_weights: must be 3 numbers >= 0, "
-     "not all 0 (steer, throttle, brake), not [0.5, -0.45, 0.05]"),
-    (["objective.speed_weight=-0.1"], "objective.speed_weight: must be a number in 0..1, not -0.1"),
-    (["objective=forward", "objective.forward_weight=2"], "objective.forward_weight: must be a number in "
-                                                                   "0..1, not 2"),
-    (["objective=inverse", "objective.action_weights=5"], "objective.action_weights: must be 3 numbers "
-                                                                   ">= 0, not all 0 (steer, throttle, brake), not 5"),
-    (["objective.lr=0"], "objective.lr: must be a number > 0, not 0"),
-])
-def test_a_bad_objective_value_is_one_line_before_anything_is_written(overrides, line, tmp_path):
-    """Values only the objective can judge: checked as arl-train builds it, before it writes."""
-    from arl.train.run import run
-
-    cfg = stage_config("train", tmp_path / "run", "data.train=DATA", *overrides)
-    with pytest.raises(ConfigError) as err:
-        run(cfg, tmp_path / "run")
-    assert str(err.value) == line
-    assert not (tmp_path / "run").exists()
-
-
-@pytest.mark.parametrize("overrides,line", [
-    (["routes=0"], "routes: must be 1..25, not 0"),
-    (["route=25"], "route: town01 has routes 0..24, not 25"),
-    (["repetitions=0"], "repetitions: must be a whole number >= 1, not 0"),
-    (["traffic=[empty,jammed]"], "traffic: town town01 has no traffic 'jammed'; its presets: empty, regular, dense"),
-    (["weathers_per_route=some"], "weathers_per_route: 'some' is not one of all, one"),
-])
-def test_a_bad_drive_value_is_one_line_before_anything_is_written(overrides, line, tmp_path):
-    """Values the town or the benchmark judge: checked before arl-drive writes config.yaml."""
-    from arl.drive.run import run
-
-    with pytest.raises(ConfigError) as err:
-        run(stage_config("drive", tmp_path / "run", *overrides), tmp_path / "run")
+        importlib.import_module(RUNS[stage]).run(cfg, tmp_path / "run")
     assert str(err.value) == line
     assert not (tmp_path / "run").exists()
 
@@ -129,7 +113,7 @@ def test_the_controller_parameters_of_the_agent_are_typed(tmp_path):
 
 
 def test_values_are_converted_and_nothing_is_added(tmp_path):
-    cfg = stage_config("train", tmp_path / "run", "data.batch_size='7'", "data.train=DATA")
+    cfg = stage_config("train", tmp_path / "run", "data.batch_size='7'", *GIVEN["train"])
     typed = check_stage("train", cfg)
     assert typed.data.batch_size == 7 and set(typed) == set(cfg) and set(typed.data) == set(cfg.data)
     recipe = stage_config("reproduce", tmp_path / "run", "recipe=table3_driving")
