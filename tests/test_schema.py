@@ -29,7 +29,7 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
                                      "offset, on_error, pin_memory, shuffle_buffer, train"),
     ("train", ["trainer.precision=17"], "trainer.precision: must be one of 64, 32, 16, transformer-engine, "
                                         "transformer-engine-float16, 16-true, 16-mixed, bf16-true, bf16-mixed, "
-                                        "32-true, 64-true, 64, 32, 16, bf16 or null, not 17"),
+                                        "32-true, 64-true, bf16 or null, not 17"),
     ("train", ["encoder.width=wide"], "encoder.width: must be a whole number, not 'wide'"),
     ("train", ["callbacks.checkpoint.every_n_minutes=often"],
      "callbacks.checkpoint.every_n_minutes: must be a number or null, not 'often'"),

@@ -19,52 +19,48 @@ from arl.schema.hints import describe, fits, is_optional
 
 def rule(default=MISSING, **meta):
     """A field with the bounds or choices of ``meta`` (the helpers below say which)."""
-    if isinstance(default, (list, dict)):
-        return dataclasses.field(default_factory=lambda: type(default)(default), metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
 
 
-def at_least(low, *, default=MISSING):
+def at_least(low):
     """A number >= ``low``."""
-    return rule(default, low=low)
+    return rule(low=low)
 
 
 def word_or_count(*words: str, low: int = 0):
     """One of ``words`` or a whole number >= ``low`` (num_workers: auto or a count); the
     field's type is ``Any``, as OmegaConf has no unions."""
-    return rule(MISSING, low=low, words=words, kind=int)
+    return rule(low=low, words=words, kind=int)
 
 
-def above(low, *, default=MISSING):
-    return rule(default, above=low)
+def above(low):
+    return rule(above=low)
 
 
-def within(low, high, *, default=MISSING):
-    return rule(default, low=low, high=high)
+def within(low, high):
+    return rule(low=low, high=high)
 
 
 def one_of(*choices, default=MISSING):
+    """One of ``choices`` (``default``: for a key a config may leave out, arl.schema.experiment)."""
     return rule(default, choices=choices)
 
 
 def needed(what: str):
     """A value the config leaves unset (``???``) for the command line to give."""
-    return rule(MISSING, needed=what)
+    return rule(needed=what)
 
 
 def given_later(what: str):
     """A value that may stay unset unless the stage needs it (arl-train's data.train
     with an objective that trains nothing); the stage says so when it does."""
-    return rule(MISSING, later=what)
+    return rule(later=what)
 
 
 def wanted(hint, meta) -> str:
     """What the field takes, in words: 'a whole number >= 1', 'auto or a whole number >= 0'."""
     if "choices" in meta:
-        said = f"one of {', '.join(_word(c) for c in meta['choices'])}"
-        if describe(hint).startswith("a list"):
-            said = f"a list whose items are each {said}"
-        return said + (" or null" if is_optional(hint) else "")
+        return f"one of {', '.join(map(_word, meta['choices']))}" + (" or null" if is_optional(hint) else "")
     said = describe(meta.get("kind", hint))
     if said.endswith(" or null"):
         said, null = said[:-len(" or null")], " or null"

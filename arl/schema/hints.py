@@ -73,8 +73,8 @@ def describe(hint) -> str:
             literals += [str(a) for a in get_args(h)]
         elif h is not type(None):
             words.append(_one(h))
-    if literals:
-        words.insert(0, f"one of {', '.join(literals)}")
+    if literals:  # 16 and '16' read the same in a message
+        words.insert(0, f"one of {', '.join(dict.fromkeys(literals))}")
     if "a number" in words and "a whole number" in words:
         words.remove("a whole number")
     if is_optional(hint):
