@@ -1,6 +1,7 @@
 """arl-experiment: every recipe composes at both scales into real stage commands."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -65,7 +66,8 @@ def test_quickstart_runs_end_to_end_and_resumes(tmp_path):
     logs = sorted(p.name for p in (out / "logs").iterdir())
     assert logs == ["collect_mini_t1_test_1h.log", "collect_mini_t2_test_1h.log", "pretrain_expert.log",
                     "probe_bc.log", "probe_none.log", "report.log", "report_loss.log", "subset_one_percent.log"]
-    assert "Epoch 0: 100%" in (out / "logs" / "pretrain_expert.log").read_text()  # the stage's own progress bar
+    # the stage's own progress bar, as Lightning draws it ("Epoch 2: 100%|███| 14/14 [00:02<00:00, ...")
+    assert re.search(r"Epoch \d+: +\d+%\|.*\| *\d+/\d+ \[", (out / "logs" / "pretrain_expert.log").read_text())
     status = run_cli("arl-experiment", *common, "status=true").stdout
     assert "left: 2 stages" in status and "done: 6 stages" in status  # the reports are made by every invocation
     proc = run_cli("arl-experiment", *common)
