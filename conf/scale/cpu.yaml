@@ -4,7 +4,7 @@
 # hours of wall time (docs/results/README.md, "The cpu scale", says why each number).
 name: cpu
 prefix: cpu_
-encoder: tiny_grid   # tiny cannot tell a pedestrian on the road from one on the pavement (docs/results/README.md)
+encoder: tiny_grid   # better than tiny on every hazard, fully supervised (docs/results/encoder_sight.md)
 imagenet: false       # the CPU encoder has no ImageNet weights: that row is left out
 trainer: cpu
 pretrain_steps: 3000

@@ -20,9 +20,8 @@ class TinyEncoder(Encoder):
     ``grid`` (rows, columns): the last map is averaged over each cell of this grid and the
     cells concatenated. (1, 1) is the global average of the paper's ResNet, which suits a
     deep network whose every unit sees the whole image; this one's units see 31 pixels,
-    so a global average keeps that a person is in view but not where, and a pedestrian
-    hazard is a person on the road ahead rather than one on the pavement
-    (docs/results/README.md, "The cpu scale", measures it).
+    and the grid keeps where in the picture a feature is (a person on the road ahead, not
+    on the pavement beside it). docs/results/encoder_sight.md measures what it buys.
     """
 
     def __init__(self, width: int = 16, out_dim: int = 512, measurement_dim: int = 128,
