@@ -9,10 +9,13 @@ comparisons, each a test:
   episodes, successes out of episodes (and red lights crossed out of lights passed).
 
 A comparison is *for* the claim (significantly in its direction), *against* it
-(significantly the other way) or *neither*. A claim **holds** when at least half of its
-comparisons are for it and none against; it **does not hold** when more are against it
-than for it; otherwise the runs **cannot tell**. So "holds" needs differences larger than
-the spread over seeds, and a claim the runs contradict is reported as not holding.
+(significantly the other way) or *neither*, or *missing* where the runs cannot make it (a
+row not run, or with fewer than two runs for a Welch test). A claim **holds** when at least
+half of its comparisons are for it and none against; it **does not hold** when more are
+against it than for it; otherwise the runs **cannot tell**. So "holds" needs differences
+larger than the spread over seeds, and a claim the runs contradict is reported as not
+holding. A claim with a missing comparison cannot tell either way: judged on the
+comparisons that happen to be there, an experiment cut short would read as a result.
 """
 
 from __future__ import annotations
@@ -82,11 +85,10 @@ class Finding:
 
 
 def verdict(outcomes: list[str]) -> str:
-    counted = [o for o in outcomes if o != "missing"]
-    n_for, n_against = counted.count("for"), counted.count("against")
-    if not counted:
+    n_for, n_against = outcomes.count("for"), outcomes.count("against")
+    if not outcomes or "missing" in outcomes:
         return "cannot tell"
-    if n_against == 0 and n_for > 0 and 2 * n_for >= len(counted):
+    if n_against == 0 and n_for > 0 and 2 * n_for >= len(outcomes):
         return "holds"
     if n_against > n_for:
         return "does not hold"
@@ -317,7 +319,8 @@ def to_markdown(items: list[Finding], scale: str) -> str:
              "Written by `arl findings` from the run folders (see arl/report/findings.py for the rule): a",
              "comparison counts for a claim when it is significant in the claim's direction; a claim holds",
              "when at least half of its comparisons are for it and none against it, does not hold when more",
-             "are against it than for it, and otherwise the runs cannot tell.", "",
+             "are against it than for it, and otherwise the runs cannot tell; a claim with a comparison the",
+             "runs cannot make yet (missing: a row not run, or with fewer than two runs) cannot tell.", "",
              "| | claim | verdict |", "|---|---|---|"]
     lines += [f"| ({f.key}) | {f.claim} | **{f.verdict}** |" for f in items]
     for f in items:
@@ -328,6 +331,10 @@ def to_markdown(items: list[Finding], scale: str) -> str:
                       "| metric | row | mean ± std | against | mean ± std | | p | outcome |",
                       "|---|---|---|---|---|---|---|---|"]
             lines += [c.line() for c in f.comparisons]
+            missing = sum(c.outcome == "missing" for c in f.comparisons)
+            if missing:
+                lines += ["", f"{missing} of {len(f.comparisons)} comparisons missing: the verdict waits for "
+                          "their runs."]
         if f.note:
             lines += ["", f.note]
     return "\n".join(lines) + "\n"

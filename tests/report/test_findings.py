@@ -32,6 +32,9 @@ def test_the_verdict_rule():
     assert F.verdict(["for", "for", "against"]) == "cannot tell"       # one against: not "holds"
     assert F.verdict(["against", "against", "for"]) == "does not hold"
     assert F.verdict(["missing"]) == F.verdict([]) == "cannot tell"
+    # a comparison the runs cannot make yet leaves the claim open, whichever way the rest go
+    assert F.verdict(["for", "missing"]) == "cannot tell"
+    assert F.verdict(["against", "against", "missing"]) == "cannot tell"
 
 
 def test_welch_needs_a_difference_larger_than_the_spread():
@@ -67,6 +70,22 @@ def test_hazard_claim_reads_f1_as_higher_is_better(tmp_path):
             probe_run(exp, row, seed, psi=3.0, hv=0.70 + j, hr=0.90 + j)
     (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "b"]
     assert found.verdict == "holds" and {c.outcome for c in found.comparisons} == {"for"}
+
+
+def test_a_table_cut_short_cannot_tell(tmp_path):
+    # the hazard claim with inverse's first seed only: bc's comparisons are for it, but
+    # inverse's cannot be tested yet, so the claim waits (and the page says why)
+    exp = tmp_path / "table1_linear_probe_cpu"
+    for seed, j in enumerate((0.0, 0.01, -0.01)):
+        for row in ("none", "stdim", "forward"):
+            probe_run(exp, row, seed, psi=3.0, hv=0.40 + j, hr=0.60 + j)
+        probe_run(exp, "bc", seed, psi=3.0, hv=0.70 + j, hr=0.90 + j)
+    probe_run(exp, "inverse", 0, psi=3.0, hv=0.70, hr=0.90)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "b"]
+    outcomes = [c.outcome for c in found.comparisons]
+    assert outcomes.count("for") == 6 and outcomes.count("missing") == 6
+    assert found.verdict == "cannot tell"
+    assert "6 of 12 comparisons missing" in F.to_markdown([found], "cpu")
 
 
 def test_driving_claims_test_episode_counts(tmp_path):
