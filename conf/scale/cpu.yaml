@@ -1,7 +1,9 @@
 # The scale between mini and paper that answers the paper's questions on 2 CPU cores:
 # the cpu_* twins of the paper's datasets (sizes in the same proportions), pre-training
-# until the training loss has plateaued, 3 pre-training seeds, every table within 3
-# hours of wall time (docs/results/README.md, "The cpu scale", says why each number).
+# until the training loss has plateaued, 3 pre-training seeds, each table aimed at 3
+# hours of wall time (docs/results/README.md, "The cpu scale", says why each number, and
+# its Table 1 section where the 3,000 steps fall short of both: forward, inverse and
+# ego-motion still falling, Table 1 with the peers' rows about 4 h 20 min).
 name: cpu
 prefix: cpu_
 encoder: tiny_grid   # better than tiny on every hazard, fully supervised (docs/results/encoder_sight.md)
