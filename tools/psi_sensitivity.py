@@ -27,8 +27,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
+from arl.plugins.agents.affordances import controller_config
 from arl.registry import registry
 
 AffordanceAgent = registry("agents").get("affordances")
@@ -56,15 +56,6 @@ class PerturbedPsiAgent(AffordanceAgent):
         a = dict(info["affordances"])
         a["relative_angle"] += self.bias + self.noise * self.rng.standard_normal()
         return a
-
-
-def controller_config() -> dict:
-    """The committed affordance controller (conf/agent/affordances.yaml), its source unset."""
-    from arl.config import conf_dir
-
-    agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
-    agent.pop("affordances"), agent.pop("model_ckpt")
-    return agent
 
 
 def model_errors(models: list[str], town: str, traffic: str, routes: int, max_route_m: float | None,

@@ -12,6 +12,18 @@ from arl.sim.sensor import CENTRAL
 SOURCES = ("ground_truth", "model")
 
 
+def controller_config() -> dict:
+    """The committed controller (conf/agent/affordances.yaml) with its source unset: what
+    the tools that drive outside arl-drive (psi_sensitivity, drive_diagnosis) start from."""
+    from omegaconf import OmegaConf
+
+    from arl.config import conf_dir
+
+    agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
+    agent.pop("affordances"), agent.pop("model_ckpt")
+    return agent
+
+
 class AffordanceAgent:
     """The paper's PID controller on affordances: predicted, or the ground truth.
 
