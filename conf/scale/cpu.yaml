@@ -22,8 +22,8 @@ labels:               # labelled frames, the same for every table: 2,880 (0.04 h
   half_hour: 0.04h    # Table 4's 0.5 h and 5 h of labels: 1 % and 10 % of the 50 h set
   five_hours: 0.2h
 probe_steps: {linear: 20000, finetune: 2000}  # fine-tuning trains the whole encoder: 2,000 steps of 120
-                      # (17 passes over the 0.2 h labels) are about 20 min of one core, so Table 3's
-                      # seven fine-tunings and 1,050 episodes fit its 3 hours (4,000 did not: 39 min each)
+                      # (17 passes over the 0.2 h labels, the loss flat from about step 800) are about
+                      # 20 min of one core; 4,000 took 39 min each
 probe_batch_size: 120
 routes: 25
 max_route_m: 300      # routes cut at about 300 m: a model-driven CPU episode is then about 10 s
