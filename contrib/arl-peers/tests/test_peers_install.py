@@ -12,14 +12,16 @@ ARL = PACKAGE.parents[1]
 
 
 def test_installs_in_a_fresh_venv(tmp_path):
-    """``pip install -e`` of arl and of this package; ``arl plugins`` then lists both
+    """``pip install`` of arl and of this package; ``arl plugins`` then lists both
     objectives from this distribution, and Hydra finds their configs."""
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
     bin_dir = venv / "bin"
     for source in (ARL, PACKAGE):
+        # a plain (not editable) install: hatchling builds it from the dev extra's copy, where
+        # an editable one would also need the 'editables' package, which nothing installs
         run(str(bin_dir / "python"), "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-            "-e", str(source))
+            str(source))
     env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "VIRTUAL_ENV": str(venv)}
     env.pop("PYTHONPATH", None)
     listing = run(str(bin_dir / "arl"), "plugins", "objectives", env=env).stdout
