@@ -26,6 +26,6 @@ probe_steps: {linear: 20000, finetune: 2000}  # fine-tuning trains the whole enc
                       # 20 min of one core; 4,000 took 39 min each
 probe_batch_size: 120
 routes: 25
-max_route_m: 300      # routes cut at about 300 m: a model-driven CPU episode is then about 10 s
+max_route_m: 300      # routes cut at about 300 m: a model-driven CPU episode is then 10-25 s (a car that never moves: about 50 s)
 repetitions: 1
 weathers_per_route: one   # weathers cycle over the routes (25 x 3 traffic levels per town), not 25 x 4 x 3
