@@ -10,7 +10,11 @@ comparisons, each a test:
 
 A comparison is *for* the claim (significantly in its direction), *against* it
 (significantly the other way) or *neither*, or *missing* where the runs cannot make it (a
-row not run, or with fewer than two runs for a Welch test). A claim **holds** when at least
+row not run, or with fewer than two runs for a Welch test). A driving comparison whose rows
+both ran but one of them never met the event it counts (a car that never moved passes no
+traffic light) has *no events*: the runs are complete and there is nothing to test, so it
+counts as *neither*, not as missing (the claim is judged on the comparisons the completed
+runs can make, and it still needs half of all its comparisons for it to hold). A claim **holds** when at least
 half of its comparisons are for it and none against; it **does not hold** when more are
 against it than for it; otherwise the runs **cannot tell**. So "holds" needs differences
 larger than the spread over seeds, and a claim the runs contradict is reported as not
@@ -44,11 +48,12 @@ class Comparison:
     lower_is_better: bool
     p: float | None
     test: str
+    ran: bool = False  # both rows ran: no p-value then means no events, not a missing row
 
     @property
     def outcome(self) -> str:
         if self.p is None:
-            return "missing"
+            return "no events" if self.ran else "missing"
         if self.p >= ALPHA:
             return "neither"
         a, b = statistics.fmean(self.a_values), statistics.fmean(self.b_values)
@@ -198,7 +203,8 @@ def drive_comparison(rows: dict, a: str, b: str, metric: str, select) -> Compari
     # the values shown are per-episode (or per-light) rates in %, their test is on the counts
     av = [100.0 * ka / na] if na else []
     bv = [100.0 * kb / nb] if nb else []
-    return Comparison(f"{metric} %", a, b, av, bv, lower, fisher_p(ka, na, kb, nb), DRIVE_TEST)
+    return Comparison(f"{metric} %", a, b, av, bv, lower, fisher_p(ka, na, kb, nb), DRIVE_TEST,
+                      ran=bool(ra and rb))
 
 
 ACTION = ("forward", "inverse", "bc")
@@ -320,7 +326,9 @@ def to_markdown(items: list[Finding], scale: str) -> str:
              "comparison counts for a claim when it is significant in the claim's direction; a claim holds",
              "when at least half of its comparisons are for it and none against it, does not hold when more",
              "are against it than for it, and otherwise the runs cannot tell; a claim with a comparison the",
-             "runs cannot make yet (missing: a row not run, or with fewer than two runs) cannot tell.", "",
+             "runs cannot make yet (missing: a row not run, or with fewer than two runs) cannot tell; a",
+             "driving comparison where a row that ran never met the event counted (no events: a car that",
+             "never moved passes no light) counts as neither.", "",
              "| | claim | verdict |", "|---|---|---|"]
     lines += [f"| ({f.key}) | {f.claim} | **{f.verdict}** |" for f in items]
     for f in items:
@@ -335,6 +343,10 @@ def to_markdown(items: list[Finding], scale: str) -> str:
             if missing:
                 lines += ["", f"{missing} of {len(f.comparisons)} comparisons missing: the verdict waits for "
                           "their runs."]
+            empty = [c for c in f.comparisons if c.outcome == "no events"]
+            if empty:
+                lines += ["", f"{len(empty)} of {len(f.comparisons)} comparisons with no events (a row ran but "
+                          f"never met what is counted: {', '.join(c.metric for c in empty)}): counted as neither."]
         if f.note:
             lines += ["", f.note]
     return "\n".join(lines) + "\n"

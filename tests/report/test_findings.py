@@ -101,6 +101,31 @@ def test_driving_claims_test_episode_counts(tmp_path):
     assert all(c.lower_is_better and c.outcome == "for" for c in red)
 
 
+def test_a_driver_that_meets_no_light_is_no_events_not_missing(tmp_path):
+    """BC stands still in town02 and passes no light: its red-light comparison there cannot
+    be tested, yet both rows ran, so the claim is judged on the other comparisons."""
+    supp = tmp_path / "supp_bc_driving_vs_pretraining_cpu"
+    for town, weather in (("town01", "train"), ("town02", "new")):
+        for traffic in ("empty", "regular", "dense"):
+            stuck = town == "town02"
+            drive_run(supp, "bc", town, weather, traffic, success=0 if stuck else 22, crossed=0 if stuck else 1,
+                      passed=0 if stuck else 20)
+            drive_run(supp, "bc end_to_end", town, weather, traffic, success=12, crossed=12)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "d"]
+    outcomes = {c.metric: c.outcome for c in found.comparisons}
+    assert outcomes["red_light % town02 new"] == "no events"
+    assert [outcomes[f"success % town02 new {t}"] for t in ("dense", "empty", "regular")] == ["against"] * 3
+    assert outcomes["red_light % town01 train"] == "for"
+    assert found.verdict == "cannot tell"  # 4 for (town01), 3 against (town02): neither rule applies
+    text = F.to_markdown([found], "cpu")
+    assert "1 of 8 comparisons with no events" in text and "missing" not in text.split("## (d)")[1]
+    # the same driver with town02 not run at all: those comparisons are missing
+    for p in supp.joinpath("drive", "bc").glob("town02_new/*/results.json"):
+        p.unlink()
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "d"]
+    assert {c.metric: c.outcome for c in found.comparisons}["red_light % town02 new"] == "missing"
+
+
 def test_data_amount_claim_and_the_new_town_gain(tmp_path):
     t4 = tmp_path / "table4_data_ablation_cpu"
     for labels in ("half hour labels", "five hours labels"):

@@ -200,8 +200,11 @@ def test_mistyped_compile_is_one_line(frames_data, tmp_path):
 @pytest.mark.cli
 def test_arl_train_compiled_on_cpu(frames_data, tmp_path):
     out = tmp_path / "run"
+    # inductor's kernel cache in /tmp is shared by every process on the machine: a truncated
+    # entry left there by another run fails this one ("file too short"), so it gets its own
+    inductor = {"TORCHINDUCTOR_CACHE_DIR": str(tmp_path / "inductor"), "TORCHINDUCTOR_COMPILE_THREADS": "1"}
     run_cli("arl-train", f"data.train={frames_data}", f"out_dir={out}", "debug=default", "data.batch_size=8",
-            "compile=true", "trainer.max_steps=3")
+            "compile=true", "trainer.max_steps=3", env=inductor)
     losses = _metrics(out)
     assert len(losses) == 3 and all(math.isfinite(x) for x in losses)
     state = torch.load(out / "encoder.pt", weights_only=True)
