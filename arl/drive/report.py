@@ -2,8 +2,9 @@
 
 One row per technique (agent), and per condition (town + weather set) the success rate
 of each traffic level (empty, regular, dense) and the traffic-light column (T.L.: % of
-lights passed that were crossed in red, over all three levels), each as mean ± std over the
-repetitions of every run of that technique (seeds are separate runs and pool here).
+lights passed that were crossed in red, over all three levels; "-" where the car met no
+light), each as mean ± std over the repetitions of every run of that technique (seeds are
+separate runs and pool here).
 ``metric="route_completion"`` gives the same layout for the mean % of the route driven,
 which still tells techniques apart where none reaches a goal (as at mini scale).
 
@@ -80,7 +81,9 @@ def driving_table(run_dirs, metric: str = "success_rate", progress: bool | None 
         c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in TRAFFIC})
         c.setdefault(r["traffic"], []).extend(per.get(metric, [r[metric]]))
         if metric == "success_rate":
-            c.setdefault("tl", []).extend(per.get("red_light_rate", [r["red_light_rate"]]))
+            tl = c.setdefault("tl", [])
+            if r.get("lights_passed", 1):  # a car that met no light has no rate ("-"): 0 of 0 is not 0 %
+                tl.extend(per.get("red_light_rate", [r["red_light_rate"]]))
     return [{"technique": row_label(name), "conditions": {k: {t: _stat(v) for t, v in c.items()}
                                                            for k, c in cells[name].items()}}
             for name in paper_order(cells)]

@@ -54,6 +54,19 @@ def test_formats(runs):
     assert csv_lines[1].startswith("end_to_end (bc),85.0,5.0")
 
 
+def test_a_car_that_met_no_light_has_no_light_rate(tmp_path):
+    stuck = _run(tmp_path, "stuck", "town02", "new", "empty", [0.0], [0.0])
+    moving = _run(tmp_path, "moving", "town02", "new", "dense", [40.0], [20.0])
+    for d, passed in ((stuck, 0), (moving, 5)):
+        r = json.loads((d / "results.json").read_text())
+        (d / "results.json").write_text(json.dumps({**r, "lights_passed": passed}))
+    (row,) = driving_table([stuck])
+    assert row["conditions"]["town02 new"]["tl"]["mean"] is None  # shown as "-", not 0
+    assert "| 0 ± 0 | - | - | - |" in format_table([row], "markdown")
+    (row,) = driving_table([stuck, moving])
+    assert row["conditions"]["town02 new"]["tl"] == {"mean": 20.0, "std": 0.0, "n": 1}  # the light met
+
+
 def test_route_completion_table_has_no_light_column(runs):
     dirs, gt = runs
     rows = driving_table([*dirs, gt], "route_completion")
