@@ -78,16 +78,26 @@ def to_csv(rows: list[dict]) -> str:
     return buf.getvalue()
 
 
+def panels(rows: list[dict]) -> list[tuple[str, list[dict]]]:
+    """One panel per objective and pre-training dataset (Table 2 trains each objective on
+    expert and on random data: one panel would mix their seeds), titled by the objective,
+    with the dataset where the picture holds more than one or only one panel."""
+    keys = list(dict.fromkeys((r["objective"], r["dataset"]) for r in rows))
+    named = len(keys) == 1 or len({d for _, d in keys}) > 1
+    return [(f"{o} ({d})" if named else o, [r for r in rows if (r["objective"], r["dataset"]) == (o, d)])
+            for o, d in keys]
+
+
 def plot(rows: list[dict], png: Path, title: str = "") -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    objectives = list(dict.fromkeys(r["objective"] for r in rows))
-    fig, axes = plt.subplots(1, len(objectives), figsize=(3.6 * len(objectives), 3.2), squeeze=False,
+    groups = panels(rows)
+    fig, axes = plt.subplots(1, len(groups), figsize=(3.6 * len(groups), 3.2), squeeze=False,
                              layout="constrained")
-    for ax, objective in zip(axes[0], objectives):
-        for r in (r for r in rows if r["objective"] == objective):
+    for ax, (name, group) in zip(axes[0], groups):
+        for r in group:
             steps, loss = zip(*r["curve"])
             smooth, ema = [], loss[0]
             for v in loss:  # an exponential moving average, as the logs are noisy per batch
@@ -95,7 +105,7 @@ def plot(rows: list[dict], png: Path, title: str = "") -> None:
                 smooth.append(ema)
             flat = "plateau" if r["plateau"] else "still falling"
             ax.plot(steps, smooth, lw=1.2, label=f"seed {r['seed']} ({flat})")
-        ax.set_title(f"{objective} ({rows[0]['dataset']})" if len(objectives) == 1 else objective, fontsize=10)
+        ax.set_title(name, fontsize=10)
         ax.set_xlabel("step")
         ax.set_yscale("log")
         ax.legend(fontsize=7)

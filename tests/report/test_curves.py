@@ -8,10 +8,11 @@ from arl.report import curves
 from cli_helpers import run_cli
 
 
-def train_run(folder, objective: str, seed: int, loss, steps: int = 400, resumed_at: int | None = None):
+def train_run(folder, objective: str, seed: int, loss, steps: int = 400, resumed_at: int | None = None,
+              data: str = "data/cpu_t1_50h"):
     folder.mkdir(parents=True)
     (folder / "config.yaml").write_text(f"objective: {{name: {objective}}}\nseed: {seed}\n"
-                                        "data: {train: data/cpu_t1_50h}\n")
+                                        f"data: {{train: {data}}}\n")
     versions = [range(0, steps, 10)] if resumed_at is None else [range(0, resumed_at, 10), range(resumed_at, steps, 10)]
     for v, span in enumerate(versions):
         (folder / "logs" / f"version_{v}").mkdir(parents=True)
@@ -41,3 +42,19 @@ def test_arl_report_draws_the_curves(tmp_path):
     table = list(csv.DictReader(open(out / "t1_loss.csv")))
     assert [(r["objective"], r["seed"]) for r in table] == [("bc", "0"), ("bc", "1"), ("inverse", "0"),
                                                             ("inverse", "1")]
+
+
+def test_one_panel_per_objective_and_dataset(tmp_path):
+    """Table 2 pre-trains inverse on expert and on random data: their seeds are two panels."""
+    for data in ("data/cpu_t1_20h", "data/cpu_t1_20h_random"):
+        for seed in (0, 1):
+            train_run(tmp_path / data.split("/")[1] / f"seed{seed}", "inverse", seed, lambda s: 1 / (1 + s), data=data)
+    groups = curves.panels(curves.summary([tmp_path]))
+    assert [(name, [r["seed"] for r in rows]) for name, rows in groups] == [
+        ("inverse (cpu_t1_20h)", [0, 1]), ("inverse (cpu_t1_20h_random)", [0, 1])]
+    train_run(tmp_path / "bc", "bc", 0, lambda s: 1 / (1 + s), data="data/cpu_t1_20h")
+    train_run(tmp_path / "bc_solo" / "x", "bc", 0, lambda s: 1 / (1 + s))
+    one_set = [r for r in curves.summary([tmp_path]) if r["dataset"] == "cpu_t1_20h"]
+    assert sorted(name for name, _ in curves.panels(one_set)) == ["bc", "inverse"]  # one dataset: names only
+    assert [name for name, _ in curves.panels([r for r in one_set if r["objective"] == "inverse"])] == [
+        "inverse (cpu_t1_20h)"]
