@@ -1,6 +1,7 @@
 """The package installs beside arl in a fresh environment and registers both objectives."""
 
 import os
+import site
 import subprocess
 import sys
 from pathlib import Path
@@ -17,6 +18,11 @@ def test_installs_in_a_fresh_venv(tmp_path):
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
     bin_dir = venv / "bin"
+    # the packages of the environment running the tests (torch, the build backend) are the new
+    # one's base, as where they are installed system-wide: run from a venv, --system-site-packages
+    # alone reaches past it to the bare interpreter's
+    purelib = run(str(bin_dir / "python"), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])").stdout
+    Path(purelib.strip(), "tests_base_env.pth").write_text("\n".join(site.getsitepackages()) + "\n")
     for source in (ARL, PACKAGE):
         # a plain (not editable) install: hatchling builds it from the dev extra's copy, where
         # an editable one would also need the 'editables' package, which nothing installs
