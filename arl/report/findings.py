@@ -14,11 +14,11 @@ row not run, or with fewer than two runs for a Welch test). A driving comparison
 both ran but one of them never met the event it counts (a car that never moved passes no
 traffic light) has *no events*: the runs are complete and there is nothing to test, so it
 counts as *neither*, not as missing (the claim is judged on the comparisons the completed
-runs can make, and it still needs half of all its comparisons for it to hold). A claim **holds** when at least
-half of its comparisons are for it and none against; it **does not hold** when more are
-against it than for it; otherwise the runs **cannot tell**. So "holds" needs differences
-larger than the spread over seeds, and a claim the runs contradict is reported as not
-holding. A claim with a missing comparison cannot tell either way: judged on the
+runs can make, and it still needs half of all its comparisons for it to hold). A claim
+**holds** when at least half of its comparisons are for it and none against; it **does not
+hold** when more are against it than for it; otherwise the runs **cannot tell**. So
+"holds" needs differences larger than the spread over seeds, and a claim the runs
+contradict is reported as not holding. A claim with a missing comparison cannot tell either way: judged on the
 comparisons that happen to be there, an experiment cut short would read as a result.
 """
 
