@@ -49,6 +49,24 @@ class Comparison:
     p: float | None
     test: str
     ran: bool = False  # both rows ran: no p-value then means no events, not a missing row
+    unit: str = "seeds"  # what the test counts per row: seeds, episodes or lights
+
+    @property
+    def runs_for_power(self) -> str:
+        """Runs per row at which this test would tell the rows apart (arl.report.power): for a
+        comparison that came out *neither*, what it would take to answer."""
+        from arl.report.power import MOST, POWER, seeds_for_power, trials_for_power
+
+        if self.outcome != "neither":
+            return "–"
+        if self.test == PROBE_TEST:
+            n, most = seeds_for_power(self.a_values, self.b_values, ALPHA, POWER), MOST
+        else:
+            n, most = trials_for_power(self.a_values[0] / 100, self.b_values[0] / 100, ALPHA, POWER), 100 * MOST
+        if n is None:
+            same = statistics.fmean(self.a_values) == statistics.fmean(self.b_values)
+            return "no difference" if same else f"> {most} {self.unit}"
+        return f"{n} {self.unit}"
 
     @property
     def outcome(self) -> str:
@@ -69,7 +87,7 @@ class Comparison:
         p = "–" if self.p is None else f"{self.p:.3g}"
         arrow = "lower is better" if self.lower_is_better else "higher is better"
         return (f"| {self.metric} | {self.a} | {stat(self.a_values)} | {self.b} | {stat(self.b_values)} | "
-                f"{arrow} | {p} | {self.outcome} |")
+                f"{arrow} | {p} | {self.outcome} | {self.runs_for_power} |")
 
 
 @dataclass
@@ -204,7 +222,7 @@ def drive_comparison(rows: dict, a: str, b: str, metric: str, select) -> Compari
     av = [100.0 * ka / na] if na else []
     bv = [100.0 * kb / nb] if nb else []
     return Comparison(f"{metric} %", a, b, av, bv, lower, fisher_p(ka, na, kb, nb), DRIVE_TEST,
-                      ran=bool(ra and rb))
+                      ran=bool(ra and rb), unit="episodes" if metric == "success" else "lights")
 
 
 ACTION = ("forward", "inverse", "bc")
@@ -328,7 +346,11 @@ def to_markdown(items: list[Finding], scale: str) -> str:
              "are against it than for it, and otherwise the runs cannot tell; a claim with a comparison the",
              "runs cannot make yet (missing: a row not run, or with fewer than two runs) cannot tell; a",
              "driving comparison where a row that ran never met the event counted (no events: a car that",
-             "never moved passes no light) counts as neither.", "",
+             "never moved passes no light) counts as neither. The last column, for a comparison that came",
+             "out neither, is a planning figure (arl/report/power.py): the runs per row (pre-training seeds,",
+             "or episodes and lights passed) at which its test would tell the rows apart with 80 % power,",
+             "taking the observed means and spreads as the truth; rough (the observed difference is itself",
+             "noisy), but it says what answering a \"cannot tell\" would cost.", "",
              "| | claim | verdict |", "|---|---|---|"]
     lines += [f"| ({f.key}) | {f.claim} | **{f.verdict}** |" for f in items]
     for f in items:
@@ -336,8 +358,8 @@ def to_markdown(items: list[Finding], scale: str) -> str:
         if f.comparisons:
             tests = sorted({c.test for c in f.comparisons})
             lines += [f"Test: {', '.join(tests)}.", "",
-                      "| metric | row | mean ± std | against | mean ± std | | p | outcome |",
-                      "|---|---|---|---|---|---|---|---|"]
+                      "| metric | row | mean ± std | against | mean ± std | | p | outcome | runs for 80 % power |",
+                      "|---|---|---|---|---|---|---|---|---|"]
             lines += [c.line() for c in f.comparisons]
             missing = sum(c.outcome == "missing" for c in f.comparisons)
             if missing:
