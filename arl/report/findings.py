@@ -55,14 +55,14 @@ class Comparison:
     def runs_for_power(self) -> str:
         """Runs per row at which this test would tell the rows apart (arl.report.power): for a
         comparison that came out *neither*, what it would take to answer."""
-        from arl.report.power import MOST, POWER, seeds_for_power, trials_for_power
+        from arl.report.power import MOST, MOST_TRIALS, POWER, seeds_for_power, trials_for_power
 
         if self.outcome != "neither":
             return "–"
         if self.test == PROBE_TEST:
             n, most = seeds_for_power(self.a_values, self.b_values, ALPHA, POWER), MOST
         else:
-            n, most = trials_for_power(self.a_values[0] / 100, self.b_values[0] / 100, ALPHA, POWER), 100 * MOST
+            n, most = trials_for_power(self.a_values[0] / 100, self.b_values[0] / 100, ALPHA, POWER), MOST_TRIALS
         if n is None:
             same = statistics.fmean(self.a_values) == statistics.fmean(self.b_values)
             return "no difference" if same else f"> {most} {self.unit}"
@@ -308,15 +308,26 @@ def ground_truth_finding(results: list[dict]) -> Finding:
 PEERS = ("aco", "ego_motion")
 
 
-def peers_finding(table1: dict[str, list[dict]]) -> Finding | None:
-    if not any(p in table1 for p in PEERS):
+def peers_finding(table1: dict[str, list[dict]], table3: dict) -> Finding | None:
+    """Linear probes per metric (Table 1) and driving per town (Table 3): success pooled over
+    the town's traffic levels (75 episodes a row, where a cell of 25 could tell little) and
+    red lights crossed out of those passed."""
+    if not any(p in table1 or p in table3 for p in PEERS):
         return None
     f = Finding("g", "The later peers (ACO, PPGeo-style ego-motion) beat BC and inverse",
                 "ACO and PPGeo each report beating earlier pre-training on their own benchmarks",
-                "Table 1 with the arl-peers rows (contrib/arl-peers)")
+                "Table 1 and Table 3 with the arl-peers rows (contrib/arl-peers)")
     metrics = ("vehicle_hazard.f1", "red_light.f1", "relative_angle.regimes")
     f.comparisons = [probe_comparison(table1, m, a, b) for a in PEERS if a in table1
                      for b in ("bc", "inverse") for m in metrics]
+    towns = sorted({c for row in table3.values() for c, _ in row})
+    for a in (p for p in PEERS if p in table3):
+        for b in ("bc", "inverse"):
+            for metric in ("success", "red_light"):
+                for town in towns:
+                    cmp = drive_comparison(table3, a, b, metric, lambda c, t, w=town: c == w)
+                    cmp.metric = f"{cmp.metric} {town}"
+                    f.comparisons.append(cmp)
     return f
 
 
@@ -334,7 +345,7 @@ def findings(experiments: Path, scale: str, ground_truth: Path | None) -> list[F
            data_amount_finding(drive_rows(exp("table4_data_ablation") / "drive"))]
     gt = [json.loads(p.read_text()) for p in sorted(Path(ground_truth).rglob("results.json"))] if ground_truth else []
     out.append(ground_truth_finding(gt))
-    peers = peers_finding(table1)
+    peers = peers_finding(table1, drive_rows(exp("table3_driving") / "drive"))
     return out + ([peers] if peers else [])
 
 

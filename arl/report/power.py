@@ -19,7 +19,8 @@ import math
 import statistics
 
 POWER = 0.8
-MOST = 100  # runs per row beyond which the figure is given as "more than"
+MOST = 100  # seeds per row beyond which the figure is given as "more than"
+MOST_TRIALS = 100 * MOST  # episodes or lights per row, the same for the counted tests
 
 
 def seeds_for_power(a: list[float], b: list[float], alpha: float, power: float = POWER,
@@ -44,7 +45,7 @@ def seeds_for_power(a: list[float], b: list[float], alpha: float, power: float =
 
 
 def trials_for_power(p_a: float, p_b: float, alpha: float, power: float = POWER,
-                     most: int = 100 * MOST) -> int | None:
+                     most: int = MOST_TRIALS) -> int | None:
     """Trials per row (episodes, or lights passed) for a two-sided test of two proportions
     ``p_a`` and ``p_b`` in [0, 1] to reach ``power``; None when they are equal or it takes
     more than ``most``."""

@@ -155,3 +155,30 @@ def test_missing_tables_cannot_tell_and_the_page_is_written(tmp_path):
     text = F.write(tmp_path / "none", "cpu", out)
     assert out.read_text() == text
     assert text.count("**cannot tell**") == 6  # claims a-f, nothing to test them on
+
+
+def test_peers_are_judged_on_probes_and_on_driving_pooled_per_town(tmp_path):
+    t3 = tmp_path / "table3_driving_cpu"
+    for town, weather in (("town01", "train"), ("town02", "new")):
+        stuck = town == "town02"  # nobody moves there: no light passed, no success
+        for traffic in ("empty", "regular", "dense"):
+            drive_run(t3, "aco", town, weather, traffic, success=0 if stuck else 20, crossed=0 if stuck else 1,
+                      passed=0 if stuck else 20)
+            for row in ("bc", "inverse"):
+                drive_run(t3, row, town, weather, traffic, success=0 if stuck else 8, crossed=0 if stuck else 12,
+                          passed=0 if stuck else 20)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "g"]
+    outcomes = {(c.metric, c.b): c.outcome for c in found.comparisons}
+    assert len(outcomes) == 8  # aco against bc and inverse: success and red light, per town; no ego_motion row
+    for b in ("bc", "inverse"):
+        assert outcomes[("success % town01 train", b)] == outcomes[("red_light % town01 train", b)] == "for"
+        assert outcomes[("success % town02 new", b)] == "neither"
+        assert outcomes[("red_light % town02 new", b)] == "no events"
+    pooled = next(c for c in found.comparisons if c.metric == "success % town01 train")
+    assert pooled.a_values == [80.0] and pooled.b_values == [32.0]  # 60 and 24 of 75 episodes
+    assert found.verdict == "holds"
+    for p in t3.joinpath("drive", "aco").glob("town02_new/*/results.json"):
+        p.unlink()  # the peer not driven in the new town: its comparisons there wait
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "g"]
+    assert {c.metric: c.outcome for c in found.comparisons}["success % town02 new"] == "missing"
+    assert found.verdict == "cannot tell"
