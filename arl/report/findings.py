@@ -18,8 +18,10 @@ runs can make, and it still needs half of all its comparisons for it to hold). A
 **holds** when at least half of its comparisons are for it and none against; it **does not
 hold** when more are against it than for it; otherwise the runs **cannot tell**. So
 "holds" needs differences larger than the spread over seeds, and a claim the runs
-contradict is reported as not holding. A claim with a missing comparison cannot tell either way: judged on the
-comparisons that happen to be there, an experiment cut short would read as a result.
+contradict is reported as not holding. A claim with missing comparisons is given a verdict only
+where every outcome those comparisons could have gives the same one (seven against and two for
+stays "does not hold" whatever four missing ones would say); otherwise it cannot tell: judged
+on the comparisons that happen to be there, an experiment cut short would read as a result.
 """
 
 from __future__ import annotations
@@ -108,9 +110,19 @@ class Finding:
 
 
 def verdict(outcomes: list[str]) -> str:
-    n_for, n_against = outcomes.count("for"), outcomes.count("against")
-    if not outcomes or "missing" in outcomes:
+    n = outcomes.count("missing")
+    if not outcomes or n == len(outcomes):
         return "cannot tell"
+    if n:  # the verdict only if no outcome of the missing comparisons could change it
+        known = [o for o in outcomes if o != "missing"]
+        ends = {_complete_verdict(known + ["for"] * i + ["against"] * j + ["neither"] * (n - i - j))
+                for i in range(n + 1) for j in range(n + 1 - i)}
+        return ends.pop() if len(ends) == 1 else "cannot tell"
+    return _complete_verdict(outcomes)
+
+
+def _complete_verdict(outcomes: list[str]) -> str:
+    n_for, n_against = outcomes.count("for"), outcomes.count("against")
     if n_against == 0 and n_for > 0 and 2 * n_for >= len(outcomes):
         return "holds"
     if n_against > n_for:
@@ -354,8 +366,9 @@ def to_markdown(items: list[Finding], scale: str) -> str:
              "Written by `arl findings` from the run folders (see arl/report/findings.py for the rule): a",
              "comparison counts for a claim when it is significant in the claim's direction; a claim holds",
              "when at least half of its comparisons are for it and none against it, does not hold when more",
-             "are against it than for it, and otherwise the runs cannot tell; a claim with a comparison the",
-             "runs cannot make yet (missing: a row not run, or with fewer than two runs) cannot tell; a",
+             "are against it than for it, and otherwise the runs cannot tell; a claim with comparisons the",
+             "runs cannot make yet (missing: a row not run, or with fewer than two runs) cannot tell, unless",
+             "every outcome they could have gives the same verdict; a",
              "driving comparison where a row that ran never met the event counted (no events: a car that",
              "never moved passes no light) counts as neither. The last column, for a comparison that came",
              "out neither, is a planning figure (arl/report/power.py): the runs per row (pre-training seeds,",
@@ -374,8 +387,9 @@ def to_markdown(items: list[Finding], scale: str) -> str:
             lines += [c.line() for c in f.comparisons]
             missing = sum(c.outcome == "missing" for c in f.comparisons)
             if missing:
-                lines += ["", f"{missing} of {len(f.comparisons)} comparisons missing: the verdict waits for "
-                          "their runs."]
+                wait = ("the verdict waits for their runs" if f.verdict == "cannot tell"
+                        else "no outcome of theirs could change the verdict")
+                lines += ["", f"{missing} of {len(f.comparisons)} comparisons missing: {wait}."]
             empty = [c for c in f.comparisons if c.outcome == "no events"]
             if empty:
                 lines += ["", f"{len(empty)} of {len(f.comparisons)} comparisons with no events (a row ran but "

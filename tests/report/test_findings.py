@@ -32,9 +32,13 @@ def test_the_verdict_rule():
     assert F.verdict(["for", "for", "against"]) == "cannot tell"       # one against: not "holds"
     assert F.verdict(["against", "against", "for"]) == "does not hold"
     assert F.verdict(["missing"]) == F.verdict([]) == "cannot tell"
-    # a comparison the runs cannot make yet leaves the claim open, whichever way the rest go
+    # a comparison the runs cannot make yet leaves the claim open where its outcome could turn it
     assert F.verdict(["for", "missing"]) == "cannot tell"
-    assert F.verdict(["against", "against", "missing"]) == "cannot tell"
+    # missing comparisons: a verdict only where no outcome of theirs could change it
+    assert F.verdict(["against", "against", "missing"]) == "does not hold"   # 1 for, 2 against at best
+    assert F.verdict(["against", "against", "for", "missing"]) == "cannot tell"  # 2 for, 2 against
+    assert F.verdict(["for", "for", "for", "missing"]) == "cannot tell"     # one against would stop "holds"
+    assert F.verdict(["against"] * 7 + ["for"] * 2 + ["neither"] * 15 + ["missing"] * 4) == "does not hold"
 
 
 def test_welch_needs_a_difference_larger_than_the_spread():
