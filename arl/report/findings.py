@@ -317,6 +317,24 @@ def ground_truth_finding(results: list[dict]) -> Finding:
     return f
 
 
+def driving_finding(table3: dict) -> Finding:
+    """Success per town, pooled over its traffic levels as in (g); ImageNet only where the
+    scale has that row (the cpu encoder has no ImageNet weights, so its recipe leaves it out)."""
+    f = Finding("h", "Inverse and BC drive best, above all in the new town",
+                "we see that Inverse model and BC are the best representation learning strategies to pre-train "
+                "the encoder, specially in new town. Both models also clearly outperform the constrastive-based "
+                "baseline (ST-DIM) in new town", "Table 3 (driving after fine-tuning with 10 % labels)")
+    towns = sorted({c for row in table3.values() for c, _ in row})
+    others = [b for b in ("none", "imagenet", "stdim", "forward") if b != "imagenet" or b in table3]
+    for town in towns:
+        for a in ("bc", "inverse"):
+            for b in others:
+                cmp = drive_comparison(table3, a, b, "success", lambda c, t, w=town: c == w)
+                cmp.metric = f"{cmp.metric} {town}"
+                f.comparisons.append(cmp)
+    return f
+
+
 PEERS = ("aco", "ego_motion")
 
 
@@ -357,8 +375,9 @@ def findings(experiments: Path, scale: str, ground_truth: Path | None) -> list[F
            data_amount_finding(drive_rows(exp("table4_data_ablation") / "drive"))]
     gt = [json.loads(p.read_text()) for p in sorted(Path(ground_truth).rglob("results.json"))] if ground_truth else []
     out.append(ground_truth_finding(gt))
-    peers = peers_finding(table1, drive_rows(exp("table3_driving") / "drive"))
-    return out + ([peers] if peers else [])
+    table3 = drive_rows(exp("table3_driving") / "drive")
+    peers = peers_finding(table1, table3)
+    return out + ([peers] if peers else []) + [driving_finding(table3)]
 
 
 def to_markdown(items: list[Finding], scale: str) -> str:

@@ -158,7 +158,7 @@ def test_missing_tables_cannot_tell_and_the_page_is_written(tmp_path):
     out = tmp_path / "findings.md"
     text = F.write(tmp_path / "none", "cpu", out)
     assert out.read_text() == text
-    assert text.count("**cannot tell**") == 6  # claims a-f, nothing to test them on
+    assert text.count("**cannot tell**") == 7  # claims a-f and h, nothing to test them on
 
 
 def test_peers_are_judged_on_probes_and_on_driving_pooled_per_town(tmp_path):
@@ -186,3 +186,25 @@ def test_peers_are_judged_on_probes_and_on_driving_pooled_per_town(tmp_path):
     (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "g"]
     assert {c.metric: c.outcome for c in found.comparisons}["success % town02 new"] == "missing"
     assert found.verdict == "cannot tell"
+
+
+def test_driving_claim_compares_bc_and_inverse_with_the_other_rows_per_town(tmp_path):
+    t3 = tmp_path / "table3_driving_cpu"
+    success = {"bc": (20, 10), "inverse": (18, 9), "none": (5, 0), "stdim": (6, 0), "forward": (15, 9)}
+    for row, (home, new) in success.items():
+        for town, weather, k in (("town01", "train", home), ("town02", "new", new)):
+            for traffic in ("empty", "regular", "dense"):
+                drive_run(t3, row, town, weather, traffic, success=k)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "h"]
+    outcomes = {(c.metric, c.a, c.b): c.outcome for c in found.comparisons}
+    assert len(outcomes) == 12  # bc and inverse against none, stdim and forward, per town; no imagenet row here
+    for town in ("town01 train", "town02 new"):
+        for a in ("bc", "inverse"):
+            assert outcomes[(f"success % {town}", a, "none")] == outcomes[(f"success % {town}", a, "stdim")] == "for"
+    assert outcomes[("success % town02 new", "bc", "forward")] == "neither"  # 30 against 27 of 75
+    assert found.verdict == "holds"  # 8 for, 4 neither, none against
+    drive_run(t3, "imagenet", "town01", "train", "empty", success=25)
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "h"]
+    against = [c for c in found.comparisons if c.outcome == "against"]
+    assert [(c.b, c.metric) for c in against] == [("imagenet", "success % town01 train")] * 2
+    assert {c.outcome for c in found.comparisons if c.b == "imagenet" and "town02" in c.metric} == {"missing"}
