@@ -34,12 +34,15 @@ WEATHER_ORDER = {"train": 0, "new": 1}
 
 
 def results_files(run_dirs) -> list[Path]:
-    found: list[Path] = []
-    for d in map(Path, run_dirs):
-        if (d / "results.json").exists():
-            found.append(d / "results.json")
-        else:
-            found += sorted(d.rglob("results.json"))
+    return [path for path, _ in _results_named(run_dirs)]
+
+
+def _results_named(run_dirs, labels=None) -> list[tuple[Path, str]]:
+    """Each results.json with the row name its folder was given (``""``: the run's own)."""
+    found: list[tuple[Path, str]] = []
+    for d, label in zip(map(Path, run_dirs), [*(labels or []), *[""] * len(run_dirs)]):
+        paths = [d / "results.json"] if (d / "results.json").exists() else sorted(d.rglob("results.json"))
+        found += [(path, label) for path in paths]
     if not found:
         raise FileNotFoundError(f"no results.json under {', '.join(map(str, run_dirs))} (arl-drive writes it)")
     return found
@@ -64,21 +67,25 @@ def _stat(values: list[float]) -> dict:
 METRICS = ("success_rate", "route_completion")
 
 
-def driving_table(run_dirs, metric: str = "success_rate", progress: bool | None = False) -> list[dict]:
+def driving_table(run_dirs, metric: str = "success_rate", progress: bool | None = False,
+                  labels: list[str] | None = None) -> list[dict]:
     """Rows ``{"technique", "conditions": {"town01 train": {"empty": {mean, std, n}, ...,
     "tl": {...}}}}`` (``tl`` with the success rate only): labels that name a pre-training
     objective first, in the paper's order and with its names (``bc`` -> Behaviour
-    Cloning, as in Tables 1 and 2), then the others in the order first seen."""
+    Cloning, as in Tables 1 and 2), then the others in the order first seen.
+    ``labels``, one per run folder, names its rows in place of the runs' own labels, so
+    that a table can show runs another table made under its own row names (Table 4's
+    "five hours labels, 50 h data" is Table 3's BC row, with the same commands)."""
     from arl.report.probes import paper_order, row_label
 
     if metric not in METRICS:
         raise ValueError(f"metric '{metric}' is not one of {', '.join(METRICS)}")
     cells: dict = {}
-    for path in bar(results_files(run_dirs), desc="driving runs", unit="run", enabled=progress):
+    for path, label in bar(_results_named(run_dirs, labels), desc="driving runs", unit="run", enabled=progress):
         r = json.loads(path.read_text())
         cond = f"{r['town']} {r['weather']}"
         per = r.get("per_repetition", {})
-        c = cells.setdefault(technique(r), {}).setdefault(cond, {t: [] for t in TRAFFIC})
+        c = cells.setdefault(label or technique(r), {}).setdefault(cond, {t: [] for t in TRAFFIC})
         c.setdefault(r["traffic"], []).extend(per.get(metric, [r[metric]]))
         if metric == "success_rate":
             tl = c.setdefault("tl", [])

@@ -176,9 +176,9 @@ def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> lis
     the end-to-end driver of a BC pre-training run when asked for."""
     agents = []
     first_encoder, first_probe = pretrain_seeds(cfg)[0], probe_seeds(cfg)[0]
-    for row in probes:
+    for row, folder in probes.items():  # the row names a table's line, the folder holds its runs
         agents.append((row, ["agent=affordances", "affordances=model",
-                             f"model_ckpt={probe_folder(cfg, row, first_encoder) / f'seed{first_probe}'}"]))
+                             f"model_ckpt={probe_folder(cfg, folder.name, first_encoder) / f'seed{first_probe}'}"]))
     for extra in cfg.drive.get("end_to_end") or []:
         agents.append((f"{extra} end_to_end", ["agent=end_to_end",
                                                f"model_ckpt={encoders[extra][first_encoder].parent}"]))

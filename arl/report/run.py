@@ -22,26 +22,38 @@ def _folders(runs) -> list[str]:
     return [s for s in str(runs).split(",") if s]
 
 
-def tables(kind: str, folders: list[str], title: str, progress: bool | None = False) -> dict[str, str]:
+def tables(kind: str, folders: list[str], title: str, progress: bool | None = False,
+           labels: list[str] | None = None) -> dict[str, str]:
     """The table in each format: probe runs give Tables 1/2, driving runs Tables 3/4
     (whose markdown adds the mean route completion below the success rates)."""
     if kind == "auto":
         kind = "drive" if any(next(Path(f).rglob("results.json"), None) for f in folders) else "probe"
     if kind == "probe":
+        if labels:
+            raise ConfigError("labels: row names are for driving tables; these are probe runs (named by their label)")
         rows, columns = probe_table(folders, progress)
         return {"md": to_markdown(rows, columns, title), "tex": to_latex(rows, columns, title),
                 "csv": to_csv(rows, columns)}
     if kind == "drive":
         from arl.drive.report import driving_table, format_table
-        rows = driving_table(folders, progress=progress)
+        rows = driving_table(folders, progress=progress, labels=labels)
         if not rows:
             raise FileNotFoundError(f"no arl-drive runs (results.json) under {', '.join(folders)}")
         md = format_table(rows, "markdown")
         md = f"**{title}**\n\n{md}" if title else md
-        completion = format_table(driving_table(folders, "route_completion"), "markdown")
+        completion = format_table(driving_table(folders, "route_completion", labels=labels), "markdown")
         return {"md": f"{md}\nMean route completion (%):\n\n{completion}", "tex": format_table(rows, "latex"),
                 "csv": format_table(rows, "csv")}
     raise ConfigError(f"kind: '{kind}' is not one of auto, probe, drive, loss")
+
+
+def _labels(cfg: DictConfig, folders: list[str]) -> list[str]:
+    """A row name per run folder, or none."""
+    labels = [str(x) for x in cfg.labels]
+    if labels and len(labels) != len(folders):
+        raise ConfigError(f"labels: {len(labels)} given for {len(folders)} runs; give one per entry of runs "
+                          "('' keeps a run's own label)")
+    return labels
 
 
 def check_config(cfg: DictConfig) -> DictConfig:
@@ -55,8 +67,11 @@ def run(cfg: DictConfig, out: Path) -> str:
     for f in folders:
         if not Path(f).exists():
             raise ConfigError(f"runs: {f} does not exist")
+    labels = _labels(cfg, folders)
     out.mkdir(parents=True, exist_ok=True)
     if cfg.kind == "loss":  # the pre-training loss curves of arl-train runs: a figure and its plateau table
+        if labels:
+            raise ConfigError("labels: row names are for driving tables, not kind=loss")
         from arl.report import curves
 
         rows = curves.summary(folders)
@@ -64,7 +79,7 @@ def run(cfg: DictConfig, out: Path) -> str:
         (out / f"{cfg.name}.csv").write_text(curves.to_csv(rows))
         log.info("wrote %s/%s.{png,csv}", out, cfg.name)
         return curves.to_csv(rows)
-    written = tables(cfg.kind, folders, cfg.title, None if cfg.progress else False)  # a bar on a terminal
+    written = tables(cfg.kind, folders, cfg.title, None if cfg.progress else False, labels)  # a bar on a terminal
     for ext, text in written.items():
         (out / f"{cfg.name}.{ext}").write_text(text)
     md = written["md"]

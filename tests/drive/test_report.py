@@ -122,3 +122,27 @@ def test_other_rows_keep_the_order_of_the_folders_given(tmp_path):
         (d / "results.json").write_text(json.dumps({**r, "label": label}))
     names = [r["technique"] for r in driving_table(dirs)]
     assert names == ["Behaviour Cloning", "half hour labels, no data", "half hour labels, 5 h data"]
+
+
+def test_labels_name_the_rows_of_runs_another_table_made(tmp_path):
+    """Table 4's "five hours labels, 50 h data" is Table 3's BC row, its runs under Table 4's name."""
+    dirs = [_run(tmp_path, name, "town01", "train", "empty", [s], [0.0]) for name, s in (("bc", 70.0), ("h5", 40.0))]
+    for d, label in zip(dirs, ("bc", "five hours labels, 5 h data")):
+        r = json.loads((d / "results.json").read_text())
+        (d / "results.json").write_text(json.dumps({**r, "label": label}))
+    rows = driving_table(dirs, labels=["five hours labels, 50 h data", ""])  # "": the run's own label
+    assert [(r["technique"], r["conditions"]["town01 train"]["empty"]["mean"]) for r in rows] == [
+        ("five hours labels, 50 h data", 70.0), ("five hours labels, 5 h data", 40.0)]
+
+
+@pytest.mark.cli
+def test_report_labels_one_per_run_folder(runs, tmp_path):
+    from cli_helpers import run_cli
+
+    dirs, gt = runs
+    args = ["arl-report", f"runs=[{dirs[0]},{gt}]", "progress=false"]
+    table = run_cli(*args, "labels=[mine,'']", f"out_dir={tmp_path / 'report'}").stdout
+    assert "| mine | 80 ± 0 |" in table and "| affordances (ground_truth) |" in table
+    proc = run_cli(*args, "labels=[mine]", f"out_dir={tmp_path / 'bad'}", check=False)
+    assert proc.returncode != 0 and "labels: 1 given for 2 runs" in proc.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "bad").exists()  # nothing written on bad input

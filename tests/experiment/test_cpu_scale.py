@@ -77,3 +77,16 @@ def test_driving_tables_drive_one_encoder_per_row(tmp_path):
     assert "seed=0 " in train
     drives = [x for x in lines if x.startswith("arl-drive")]
     assert drives and all("/encoder_seed" not in x and "weathers_per_route=one" in x for x in drives)
+
+
+@pytest.mark.cli
+def test_each_drive_loads_the_model_its_probe_stage_writes(tmp_path):
+    """Table 4 names its rows "five hours labels, 5 h data": the fine-tuned model is looked
+    for in the folder the probe stage writes, not in one named after the row."""
+    lines = _commands("table4_data_ablation", tmp_path)
+    written = {re.search(r"out_dir=(\S+)", x).group(1) for x in lines if x.startswith("arl-probe")}
+    drives = [x for x in lines if x.startswith("arl-drive")]
+    assert len(drives) == 2 * len(written) == 16
+    for drive in drives:
+        ckpt = re.search(r"model_ckpt=(\S+)/seed0 ", drive)
+        assert ckpt and ckpt.group(1) in written, drive
