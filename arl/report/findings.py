@@ -237,6 +237,19 @@ def drive_comparison(rows: dict, a: str, b: str, metric: str, select) -> Compari
                       ran=bool(ra and rb), unit="episodes" if metric == "success" else "lights")
 
 
+def towns(rows: dict) -> list[str]:
+    """The conditions ("town weather") the drive rows ran in."""
+    return sorted({c for row in rows.values() for c, _ in row})
+
+
+def town_comparison(rows: dict, a: str, b: str, metric: str, town: str) -> Comparison:
+    """A driving comparison pooled over one condition's traffic levels (75 episodes a row
+    at cpu scale, where one cell of 25 could tell little), named after the condition."""
+    cmp = drive_comparison(rows, a, b, metric, lambda c, t: c == town)
+    cmp.metric = f"{cmp.metric} {town}"
+    return cmp
+
+
 ACTION = ("forward", "inverse", "bc")
 
 
@@ -277,11 +290,9 @@ def bc_driving_finding(supp: dict) -> Finding:
     conds = sorted({key for row in supp.values() for key in row})
     f.comparisons = [drive_comparison(supp, "bc", "bc end_to_end", "success", lambda c, t, k=key: (c, t) == k)
                      for key in conds]
-    towns = sorted({c for c, _ in conds})
-    f.comparisons += [drive_comparison(supp, "bc", "bc end_to_end", "red_light", lambda c, t, w=town: c == w)
-                      for town in towns]
-    for cmp, key in zip(f.comparisons, [*conds, *towns]):
-        cmp.metric = f"{cmp.metric} {' '.join(key) if isinstance(key, tuple) else key}"
+    for cmp, key in zip(f.comparisons, conds):
+        cmp.metric = f"{cmp.metric} {' '.join(key)}"
+    f.comparisons += [town_comparison(supp, "bc", "bc end_to_end", "red_light", town) for town in towns(supp)]
     return f
 
 
@@ -289,14 +300,12 @@ def data_amount_finding(table4: dict) -> Finding:
     f = Finding("e", "More pre-training data drives better, most in the new town",
                 "We observe a clear correlation between performance improvement and the quantity of action-based "
                 "supervised data", "Table 4 (BC pre-training data against labelled data)")
-    towns = sorted({c for row in table4.values() for c, _ in row})
     labels = sorted({row.split(", ")[0] for row in table4 if ", " in row})
     gains = []
     for lab in labels:
-        for town in towns:
-            cmp = drive_comparison(table4, f"{lab}, 50 h data", f"{lab}, no data", "success",
-                                   lambda c, t, w=town: c == w)
-            cmp.metric = f"success % {town} ({lab})"
+        for town in towns(table4):
+            cmp = town_comparison(table4, f"{lab}, 50 h data", f"{lab}, no data", "success", town)
+            cmp.metric += f" ({lab})"
             f.comparisons.append(cmp)
             if cmp.a_values and cmp.b_values:
                 gains.append((town, lab, cmp.a_values[0] - cmp.b_values[0]))
@@ -318,20 +327,15 @@ def ground_truth_finding(results: list[dict]) -> Finding:
 
 
 def driving_finding(table3: dict) -> Finding:
-    """Success per town, pooled over its traffic levels as in (g); ImageNet only where the
-    scale has that row (the cpu encoder has no ImageNet weights, so its recipe leaves it out)."""
+    """Success per town as in (g); ImageNet only where the scale has that row (the cpu
+    encoder has no ImageNet weights, so its recipe leaves it out)."""
     f = Finding("h", "Inverse and BC drive best, above all in the new town",
                 "we see that Inverse model and BC are the best representation learning strategies to pre-train "
                 "the encoder, specially in new town. Both models also clearly outperform the constrastive-based "
                 "baseline (ST-DIM) in new town", "Table 3 (driving after fine-tuning with 10 % labels)")
-    towns = sorted({c for row in table3.values() for c, _ in row})
     others = [b for b in ("none", "imagenet", "stdim", "forward") if b != "imagenet" or b in table3]
-    for town in towns:
-        for a in ("bc", "inverse"):
-            for b in others:
-                cmp = drive_comparison(table3, a, b, "success", lambda c, t, w=town: c == w)
-                cmp.metric = f"{cmp.metric} {town}"
-                f.comparisons.append(cmp)
+    f.comparisons = [town_comparison(table3, a, b, "success", town) for town in towns(table3)
+                     for a in ("bc", "inverse") for b in others]
     return f
 
 
@@ -340,8 +344,7 @@ PEERS = ("aco", "ego_motion")
 
 def peers_finding(table1: dict[str, list[dict]], table3: dict) -> Finding | None:
     """Linear probes per metric (Table 1) and driving per town (Table 3): success pooled over
-    the town's traffic levels (75 episodes a row, where a cell of 25 could tell little) and
-    red lights crossed out of those passed."""
+    the town's traffic levels and red lights crossed out of those passed."""
     if not any(p in table1 or p in table3 for p in PEERS):
         return None
     f = Finding("g", "The later peers (ACO, PPGeo-style ego-motion) beat BC and inverse",
@@ -350,14 +353,8 @@ def peers_finding(table1: dict[str, list[dict]], table3: dict) -> Finding | None
     metrics = ("vehicle_hazard.f1", "red_light.f1", "relative_angle.regimes")
     f.comparisons = [probe_comparison(table1, m, a, b) for a in PEERS if a in table1
                      for b in ("bc", "inverse") for m in metrics]
-    towns = sorted({c for row in table3.values() for c, _ in row})
-    for a in (p for p in PEERS if p in table3):
-        for b in ("bc", "inverse"):
-            for metric in ("success", "red_light"):
-                for town in towns:
-                    cmp = drive_comparison(table3, a, b, metric, lambda c, t, w=town: c == w)
-                    cmp.metric = f"{cmp.metric} {town}"
-                    f.comparisons.append(cmp)
+    f.comparisons += [town_comparison(table3, a, b, metric, town) for a in PEERS if a in table3
+                      for b in ("bc", "inverse") for metric in ("success", "red_light") for town in towns(table3)]
     return f
 
 
