@@ -138,6 +138,11 @@ def probe_folder(cfg, name: str, encoder_seed: int) -> Path:
     return folder / f"encoder_seed{encoder_seed}" if len(pretrain_seeds(cfg)) > 1 else folder
 
 
+def labelled_row(labels: str, row: str) -> str:
+    """A row's name in a table with several labelled sets: "half hour labels, 20 h data"."""
+    return f"{labels.replace('_', ' ')} labels, {row}"
+
+
 def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path,
           run: Runner) -> dict[str, Path]:
     """Probe runs by row name (one row per encoder, labelled set and probe input), the
@@ -153,7 +158,7 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
     for key, labels in labelled.items():
         for label, ckpts in encoders.items():
             for what in [inputs] if isinstance(inputs, str) else inputs:
-                base = label if len(labelled) == 1 else f"{key.replace('_', ' ')} labels, {label}"
+                base = label if len(labelled) == 1 else labelled_row(key, label)
                 row = base + INPUTS_SUFFIX.get(what, f" ({what})")
                 name = _folder_name(base) + ("" if what == "joint" else f"_{what}_only")
                 rows[row] = Path(cfg.out_dir) / "probe" / name

@@ -296,22 +296,44 @@ def bc_driving_finding(supp: dict) -> Finding:
     return f
 
 
-def data_amount_finding(table4: dict) -> Finding:
+def table4_recipe():
+    """Table 4's rows and conditions as its recipe gives them: the findings judge the
+    table the experiment makes, so a row it has not run yet is missing, not absent."""
+    from omegaconf import OmegaConf
+
+    from arl.config import conf_dir
+
+    return OmegaConf.load(Path(conf_dir()) / "recipe" / "table4_data_ablation.yaml")
+
+
+def data_amount_finding(table4: dict, recipe=None) -> Finding:
+    """Per labelled set and condition, each amount of pre-training data against every
+    smaller one (the recipe lists its rows from the least data to the most): a correlation
+    between the data and the driving shows as more data driving better at every step,
+    not only at the two ends."""
+    from arl.experiment.stages import labelled_row
+
+    recipe = recipe or table4_recipe()
     f = Finding("e", "More pre-training data drives better, most in the new town",
                 "We observe a clear correlation between performance improvement and the quantity of action-based "
                 "supervised data", "Table 4 (BC pre-training data against labelled data)")
-    labels = sorted({row.split(", ")[0] for row in table4 if ", " in row})
+    amounts = [str(row.label) for row in recipe.pretrain]
+    conditions = [f"{c.town} {c.weather}" for c in recipe.drive.conditions]
     gains = []
-    for lab in labels:
-        for town in towns(table4):
-            cmp = town_comparison(table4, f"{lab}, 50 h data", f"{lab}, no data", "success", town)
-            cmp.metric += f" ({lab})"
-            f.comparisons.append(cmp)
-            if cmp.a_values and cmp.b_values:
-                gains.append((town, lab, cmp.a_values[0] - cmp.b_values[0]))
+    for labels in recipe.labelled.labels:
+        named = f"{labels.replace('_', ' ')} labels"
+        for town in conditions:
+            for more in range(len(amounts) - 1, 0, -1):
+                for less in range(more):
+                    cmp = town_comparison(table4, labelled_row(labels, amounts[more]),
+                                          labelled_row(labels, amounts[less]), "success", town)
+                    cmp.metric += f" ({named})"
+                    f.comparisons.append(cmp)
+                    if more == len(amounts) - 1 and less == 0 and cmp.a_values and cmp.b_values:
+                        gains.append((town, named, cmp.a_values[0] - cmp.b_values[0]))
     if gains:
-        f.note = "Gain of 50 h over no pre-training data (success points): " + "; ".join(
-            f"{town} with {lab}: {g:+.1f}" for town, lab, g in gains) + "."
+        f.note = (f"Gain of {amounts[-1]} over {amounts[0]} (success points): "
+                  + "; ".join(f"{town} with {lab}: {g:+.1f}" for town, lab, g in gains) + ".")
     return f
 
 

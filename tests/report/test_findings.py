@@ -130,17 +130,46 @@ def test_a_driver_that_meets_no_light_is_no_events_not_missing(tmp_path):
     assert {c.metric: c.outcome for c in found.comparisons}["red_light % town02 new"] == "missing"
 
 
-def test_data_amount_claim_and_the_new_town_gain(tmp_path):
-    t4 = tmp_path / "table4_data_ablation_cpu"
-    for labels in ("half hour labels", "five hours labels"):
-        for town, weather, gain in (("town01", "train", 5), ("town02", "new", 15)):
-            for traffic in ("empty", "regular", "dense"):
-                drive_run(t4, f"{labels}, no data", town, weather, traffic, success=5)
-                drive_run(t4, f"{labels}, 50 h data", town, weather, traffic, success=5 + gain)
+AMOUNTS = ("no data", "5 h data", "20 h data", "50 h data")
+
+
+def table4_runs(root, labels=("half hour labels", "five hours labels"), step=(7, 7)):
+    """Each amount of data ``step`` more successes (of 25 per traffic level) per town than the last."""
+    for lab in labels:
+        for (town, weather), more in zip((("town01", "train"), ("town02", "new")), step):
+            for i, amount in enumerate(AMOUNTS):
+                for traffic in ("empty", "regular", "dense"):
+                    drive_run(root, f"{lab}, {amount}", town, weather, traffic, success=2 + i * more)
+
+
+def test_data_amount_claim_compares_every_amount_with_each_smaller_one(tmp_path):
+    table4_runs(tmp_path / "table4_data_ablation_cpu", step=(2, 0))  # town02 flat
     (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "e"]
-    assert len(found.comparisons) == 4 and found.verdict == "holds"
-    assert "town01 train with half hour labels: +20.0" in found.note  # 5 more successes of 25
-    assert "town02 new with half hour labels: +60.0" in found.note
+    assert len(found.comparisons) == 2 * 2 * 6  # labelled sets x towns x pairs of amounts
+    outcomes = {c.metric + " " + c.a + " > " + c.b: c.outcome for c in found.comparisons}
+    # 6 more successes of 75 per step: one step apart is not significant, two and three are
+    assert outcomes["success % town01 train (five hours labels) five hours labels, 50 h data > "
+                    "five hours labels, no data"] == "for"
+    assert outcomes["success % town01 train (five hours labels) five hours labels, 20 h data > "
+                    "five hours labels, 5 h data"] == "neither"
+    assert sum(c.outcome == "for" for c in found.comparisons) == 6  # 3 of 6 in town01, none in town02
+    assert found.verdict == "cannot tell"
+    assert "town01 train with half hour labels: +24.0" in found.note  # 18 more successes of 75
+    assert "town02 new with half hour labels: +0.0" in found.note
+
+
+def test_data_amount_claim_holds_on_steps_the_episodes_can_tell(tmp_path):
+    table4_runs(tmp_path / "table4_data_ablation_cpu", step=(7, 7))
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "e"]
+    assert found.verdict == "holds" and {c.outcome for c in found.comparisons} == {"for"}
+
+
+def test_data_amount_rows_not_run_yet_are_missing(tmp_path):
+    """Half of Table 4 run: its other labelled set waits, the claim with it."""
+    table4_runs(tmp_path / "table4_data_ablation_cpu", labels=("five hours labels",), step=(7, 7))
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "e"]
+    assert [c.outcome for c in found.comparisons].count("missing") == 12
+    assert found.verdict == "cannot tell"
 
 
 def test_ground_truth_claim_counts_failures(tmp_path):
