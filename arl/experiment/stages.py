@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import re
 from pathlib import Path
 
 from arl.config import ConfigError
@@ -16,6 +17,18 @@ log = logging.getLogger("arl.experiment")
 
 def _hydra_value(value) -> str:
     return "null" if value is None else str(value)
+
+
+def _hydra_string(value: str) -> str:
+    """A string as one Hydra override value: under ``-m`` an unquoted comma is a sweep
+    ("label=five hours labels, 5 h data" would launch a job per side of it). Plain words
+    stay unquoted, so that commands.log reads as a user would type it."""
+    if re.fullmatch(r"[\w./-]+( [\w./-]+)*", value):
+        return value
+    # Hydra's quoted strings: a quote is escaped, and so are the backslashes before one
+    # (or before the closing quote); any other backslash is kept as it is
+    escaped = re.sub(r"(\\+)(?='|$)", lambda m: m.group(1) * 2, value).replace("'", "\\'")
+    return f"'{escaped}'"
 
 
 def _launcher(cfg) -> list[str]:
@@ -170,9 +183,9 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
                     run(f"probe {row}" + (f" encoder seed {encoder_seed}" if several else ""), [
                         "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}",
                         f"mode={p.mode}", f"inputs={what}", f"data.train={labels}", f"data.test={test}",
-                        f"steps={s.probe_steps[p.mode]}", f"batch_size={s.probe_batch_size}", f"label={base}",
-                        f"trainer={s.trainer}", f"data.num_workers={s.loader_workers}", f"out_dir={folder}",
-                        "hydra.sweep.subdir=seed${seed}", "progress=true", *_launcher(cfg)])
+                        f"steps={s.probe_steps[p.mode]}", f"batch_size={s.probe_batch_size}",
+                        f"label={_hydra_string(base)}", f"trainer={s.trainer}", f"data.num_workers={s.loader_workers}",
+                        f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}", "progress=true", *_launcher(cfg)])
     return rows
 
 
@@ -205,7 +218,6 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
                 f"weather={cond.weather}", f"routes={cfg.scale.routes}",
                 f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
                 f"repetitions={cfg.scale.repetitions}", f"weathers_per_route={cfg.scale.weathers_per_route}",
-                f"workers={cfg.workers}", f"label={label}", f"out_dir={folder}", "hydra.sweep.subdir=${traffic}",
-                "progress=true",
-                *_launcher(cfg)])
+                f"workers={cfg.workers}", f"label={_hydra_string(label)}", f"out_dir={folder}",
+                "hydra.sweep.subdir=${traffic}", "progress=true", *_launcher(cfg)])
     return rows

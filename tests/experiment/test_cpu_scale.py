@@ -90,3 +90,33 @@ def test_each_drive_loads_the_model_its_probe_stage_writes(tmp_path):
     for drive in drives:
         ckpt = re.search(r"model_ckpt=(\S+)/seed0 ", drive)
         assert ckpt and ckpt.group(1) in written, drive
+
+
+@pytest.mark.cli
+def test_a_row_name_with_a_comma_is_one_value_not_a_sweep(tmp_path):
+    """Under -m an unquoted comma sweeps: "five hours labels, 5 h data" ran two probes and
+    labelled the first "five hours labels"."""
+    import shlex
+
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parser = OverridesParser.create()
+    labels = set()
+    for line in _commands("table4_data_ablation", tmp_path):
+        if line.startswith(("arl-probe", "arl-drive")):
+            (arg,) = [a for a in shlex.split(line) if a.startswith("label=")]
+            override = parser.parse_override(arg)
+            assert not override.is_sweep_override(), arg
+            labels.add(override.value())
+    assert "five hours labels, 5 h data" in labels and len(labels) == 8
+
+
+@pytest.mark.parametrize("value", ["five hours labels, 5 h data", "bc end_to_end", "it's", "a\\b", "a\\", "a\\'b",
+                                   "x=[1,2]", ""])
+def test_hydra_string_reads_back_as_the_value(value):
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from arl.experiment.stages import _hydra_string
+
+    override = OverridesParser.create().parse_override(f"label={_hydra_string(value)}")
+    assert override.value() == value and not override.is_sweep_override()
