@@ -151,9 +151,14 @@ def probe_folder(cfg, name: str, encoder_seed: int) -> Path:
     return folder / f"encoder_seed{encoder_seed}" if len(pretrain_seeds(cfg)) > 1 else folder
 
 
+def labels_name(labels: str) -> str:
+    """A labelled set's name in tables and findings: ``half_hour`` reads "half hour labels"."""
+    return f"{labels.replace('_', ' ')} labels"
+
+
 def labelled_row(labels: str, row: str) -> str:
     """A row's name in a table with several labelled sets: "half hour labels, 20 h data"."""
-    return f"{labels.replace('_', ' ')} labels, {row}"
+    return f"{labels_name(labels)}, {row}"
 
 
 def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path,

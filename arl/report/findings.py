@@ -311,7 +311,7 @@ def data_amount_finding(table4: dict, recipe=None) -> Finding:
     smaller one (the recipe lists its rows from the least data to the most): a correlation
     between the data and the driving shows as more data driving better at every step,
     not only at the two ends."""
-    from arl.experiment.stages import labelled_row
+    from arl.experiment.stages import labelled_row, labels_name
 
     recipe = recipe or table4_recipe()
     f = Finding("e", "More pre-training data drives better, most in the new town",
@@ -321,7 +321,7 @@ def data_amount_finding(table4: dict, recipe=None) -> Finding:
     conditions = [f"{c.town} {c.weather}" for c in recipe.drive.conditions]
     gains = []
     for labels in recipe.labelled.labels:
-        named = f"{labels.replace('_', ' ')} labels"
+        named = labels_name(labels)
         for town in conditions:
             for more in range(len(amounts) - 1, 0, -1):
                 for less in range(more):
