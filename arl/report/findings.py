@@ -431,7 +431,8 @@ def to_markdown(items: list[Finding], scale: str) -> str:
             empty = [c for c in f.comparisons if c.outcome == "no events"]
             if empty:
                 lines += ["", f"{len(empty)} of {len(f.comparisons)} comparisons with no events (a row ran but "
-                          f"never met what is counted: {', '.join(c.metric for c in empty)}): counted as neither."]
+                          f"never met what is counted: {', '.join(f'{c.metric} {c.a} vs {c.b}' for c in empty)}): "
+                          "counted as neither."]
         if f.note:
             lines += ["", f.note]
     return "\n".join(lines) + "\n"

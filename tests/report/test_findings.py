@@ -123,6 +123,7 @@ def test_a_driver_that_meets_no_light_is_no_events_not_missing(tmp_path):
     assert found.verdict == "cannot tell"  # 4 for (town01), 3 against (town02): neither rule applies
     text = F.to_markdown([found], "cpu")
     assert "1 of 8 comparisons with no events" in text and "missing" not in text.split("## (d)")[1]
+    assert "counted: red_light % town02 new bc vs bc end_to_end)" in text  # which rows, not only the metric
     # the same driver with town02 not run at all: those comparisons are missing
     for p in supp.joinpath("drive", "bc").glob("town02_new/*/results.json"):
         p.unlink()
