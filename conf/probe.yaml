@@ -14,6 +14,7 @@ encoder_ckpt: ???       # RUN/encoder.pt of arl-train (encoder.yaml beside it)
 mode: linear
 inputs: joint           # joint: the heads see z of image, speed and command (the paper);
                         # image: the encoder's image features alone (a control for what speed gives away)
+                        # no_speed: z with the speed held at 0 (image and command; a control for stops learnt from speed)
 affordances: [pedestrian_hazard, vehicle_hazard, red_light, relative_angle]
 data:
   train: ???            # the labelled subset (arl data subset ...)

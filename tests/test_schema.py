@@ -52,7 +52,7 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
     ("report", ["~runs"], "runs: is not set; give a folder of run folders or a list of them, e.g. runs=runs/probe"),
     ("reproduce", ["scale.routes=0"], "scale.routes: must be a whole number in 1..25, not 0"),
     ("reproduce", ["scale.pretrain_steps=-3"], "scale.pretrain_steps: must be a whole number >= 1, not -3"),
-    ("reproduce", ["probe.inputs=[joint,imag]"], "probe.inputs: 'imag' is not one of joint, image"),
+    ("reproduce", ["probe.inputs=[joint,imag]"], "probe.inputs: 'imag' is not one of joint, image, no_speed"),
     ("reproduce", ["+pretrain.0.data=x"], "pretrain[0].data: unknown key; keys: dataset, label, objective, package"),
     ("reproduce", ["pretrain.0.objective=[1]"], "pretrain[0].objective: must be a string, not [1]"),
     ("reproduce", ["pretrain.0.dataset=expertt"], "pretrain[0].dataset: 'expertt' is not a key of datasets "

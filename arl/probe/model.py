@@ -19,9 +19,11 @@ from arl.data.format import COMMANDS
 from arl.registry import registry
 
 WEIGHTS, SPEC = "affordance_model.pt", "affordance_model.yaml"
-# what the heads see: the encoder's z of image, speed and command (the paper), or the
-# image features alone (a control: how much of a score the measurements give away)
-INPUTS = ("joint", "image")
+# what the heads see: the encoder's z of image, speed and command (the paper); the image
+# features alone (a control: how much of a score the measurements give away); or z with
+# the speed held at 0, so image and command only (a control for stops learnt from the
+# car's own speed, which can hold a fine-tuned car at its spawn point)
+INPUTS = ("joint", "image", "no_speed")
 
 
 def affordances_by_name(names) -> list:
@@ -46,9 +48,12 @@ def check_inputs(inputs: str) -> str:
 
 
 def heads_input(encoder: nn.Module, inputs: str, image, speed, command) -> torch.Tensor:
-    """What the heads of an ``inputs`` model see; ``image`` never looks at speed or command."""
+    """What the heads of an ``inputs`` model see; ``image`` never looks at speed or command,
+    ``no_speed`` never at speed (a constant speed input leaves the heads nothing of it)."""
     if inputs == "image":
         return encoder.image_features(image)
+    if inputs == "no_speed":
+        speed = torch.zeros_like(speed, dtype=torch.float32)
     return encoder(image, speed, command)
 
 

@@ -262,40 +262,49 @@ def test_probe_callback_logs_metrics(frames_data, tmp_path):
     assert cb._frames["test"].any() and not cb._frames["test"].all()
 
 
-# ---- the image-only control
+# ---- the controls: image only, no speed
 
-def test_an_image_only_model_gets_no_speed_or_command():
+# what each ``inputs`` lets the heads see: (speed, command)
+SEES = {"joint": (True, True), "image": (False, False), "no_speed": (False, True)}
+
+
+@pytest.mark.parametrize("inputs", sorted(SEES))
+def test_the_heads_see_what_their_inputs_name(inputs):
     """``inputs=image``: the heads see the encoder's image features, so speed and command
-    change nothing (and their branches never run); the joint model does see them."""
+    change nothing (and their branches never run); ``no_speed``: the command changes the
+    output and the speed does not; the joint model sees both."""
     torch.manual_seed(0)
     image = torch.randint(0, 255, (4, 3, 88, 200), dtype=torch.uint8)
     speed, command = torch.tensor([0.0, 1.0, 5.0, 9.0]), torch.tensor([0, 1, 2, 3])
-    for inputs in ("image", "joint"):
-        enc = build_plugin("encoders", {"name": "tiny"})
-        model = AffordanceModel(enc, {"name": "tiny"}, affordances_by_name(FOUR), "finetune", inputs).eval()
-        calls = []
-        for part in (enc.speed_mlp, enc.command_mlp):
-            part.register_forward_hook(lambda *a, calls=calls: calls.append(1))
-        with torch.no_grad():
-            a, b = model(image, speed, command), model(image, speed.flip(0) + 3, (command + 1) % 4)
-        same = all(torch.equal(a[k], b[k]) for k in a)
-        assert same == (inputs == "image") and bool(calls) == (inputs == "joint")
-        if inputs == "image":
-            assert model.heads["red_light"][0].in_features == enc.image_dim
-            assert not any(p.requires_grad for p in enc.join.parameters())
-    with pytest.raises(ConfigError, match="inputs: 'speed' is not one of joint, image"):
+    enc = build_plugin("encoders", {"name": "tiny"})
+    model = AffordanceModel(enc, {"name": "tiny"}, affordances_by_name(FOUR), "finetune", inputs).eval()
+    calls = []
+    for part in (enc.speed_mlp, enc.command_mlp):
+        part.register_forward_hook(lambda *a, calls=calls: calls.append(1))
+    with torch.no_grad():
+        base = model(image, speed, command)
+        other_speed, other_command = model(image, speed.flip(0) + 3, command), model(image, speed, (command + 1) % 4)
+    sees = tuple(not all(torch.equal(base[k], o[k]) for k in base) for o in (other_speed, other_command))
+    assert sees == SEES[inputs] and bool(calls) == (inputs != "image")
+    if inputs == "image":
+        assert model.heads["red_light"][0].in_features == enc.image_dim
+        assert not any(p.requires_grad for p in enc.join.parameters())
+
+
+def test_unknown_inputs_are_refused_with_the_known_ones():
+    with pytest.raises(ConfigError, match="inputs: 'speed' is not one of joint, image, no_speed"):
         AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR),
                         "linear", "speed")
 
 
 @pytest.mark.parametrize("mode", ["linear", "finetune"])
-def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, tmp_path):
+def test_control_probe_runs_are_recorded_and_cached_apart(mode, frames_data, tmp_path):
     from arl.probe.run import run
 
     ckpt = _encoder_run(tmp_path, "none", frames_data)
     common = [f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", f"mode={mode}",
               "steps=3" if mode == "finetune" else "steps=20", "batch_size=16"]
-    for inputs in ("joint", "image") if mode == "linear" else ("image",):  # joint fine-tuning: the CLI test
+    for inputs in ("joint", "image", "no_speed") if mode == "linear" else ("image", "no_speed"):  # joint: the CLI test
         out = tmp_path / inputs
         run(_probe_cfg(out, *common, f"inputs={inputs}", f"feature_cache={tmp_path / 'cache'}"), out)
         assert json.loads((out / "probe.json").read_text())["inputs"] == inputs
@@ -305,21 +314,24 @@ def test_image_only_probe_runs_are_recorded_and_cached_apart(mode, frames_data, 
                 for v, c in ((0, 0), (8, 3))]
         if inputs == "image":
             assert all(np.array_equal(pred[0][k], pred[1][k]) for k in FOUR)
+        if inputs == "no_speed":  # the same command at another speed: the same prediction
+            same_command = model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, 8.0), np.full(2, 0))
+            assert all(np.array_equal(pred[0][k], same_command[k]) for k in FOUR)
     if mode == "linear":
-        assert len(list((tmp_path / "cache").glob("*.pt"))) == 2  # the key holds the inputs
+        assert len(list((tmp_path / "cache").glob("*.pt"))) == 3  # the key holds the inputs
 
 
-def test_report_puts_image_only_rows_below_their_joint_rows(tmp_path):
+def test_report_puts_control_rows_below_their_joint_rows(tmp_path):
     for label, inputs, f1 in (("bc", "image", 0.5), ("none", "joint", 0.2), ("bc", "joint", 0.9),
-                              ("none", "image", 0.1)):
+                              ("none", "image", 0.1), ("bc", "no_speed", 0.7)):
         run = tmp_path / f"{label}_{inputs}"
         run.mkdir()
         (run / "metrics.json").write_text(json.dumps({"red_light": {"f1": f1}}))
         (run / "probe.json").write_text(json.dumps({"label": label, "inputs": inputs}))
     rows, _ = probe_table([tmp_path])
     assert [r.label for r in rows] == ["No pre-training", "No pre-training (image only)", "Behaviour Cloning",
-                                       "Behaviour Cloning (image only)"]
-    assert rows[3].mean_std("red_light.f1") == (0.5, 0.0)
+                                       "Behaviour Cloning (image only)", "Behaviour Cloning (no speed)"]
+    assert rows[3].mean_std("red_light.f1") == (0.5, 0.0) and rows[4].mean_std("red_light.f1") == (0.7, 0.0)
 
 
 # ---- the feature cache hides no damage
