@@ -65,7 +65,8 @@ def labelled_subsets(cfg, datasets: dict[str, Path], run: Runner) -> dict[str, P
 
 
 def _folder_name(row: str) -> str:
-    return row.replace(",", "").replace(" ", "_")
+    """"half hour labels, 50 h data (no speed)" -> half_hour_labels_50_h_data_no_speed."""
+    return re.sub(r"[(),]", "", row).replace(" ", "_")
 
 
 def _args_hash(args: list[str]) -> str:
@@ -178,7 +179,7 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
             for what in [inputs] if isinstance(inputs, str) else inputs:
                 base = label if len(labelled) == 1 else labelled_row(key, label)
                 row = base + INPUTS_SUFFIX.get(what, f" ({what})")
-                name = _folder_name(base) + ("" if what == "joint" else f"_{what}_only")
+                name = _folder_name(row)
                 rows[row] = Path(cfg.out_dir) / "probe" / name
                 for encoder_seed, ckpt in ckpts.items():
                     folder = probe_folder(cfg, name, encoder_seed)

@@ -149,16 +149,19 @@ def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
 
 
 @pytest.mark.cli
-def test_image_only_probes_beside_the_joint_ones(tmp_path):
-    """probe.inputs=[joint,image]: each encoder is probed both ways, the image-only runs
-    in their own folders with the encoder's row label (arl-report adds "(image only)")."""
+def test_control_probes_beside_the_joint_ones(tmp_path):
+    """probe.inputs=[joint,image,no_speed]: each encoder is probed each way, the controls'
+    runs in their own folders, named after their rows, with the encoder's row label
+    (arl-report adds "(image only)", "(no speed)")."""
     out = tmp_path / "exp"
     run_cli("arl-experiment", "recipe=quickstart", "dry_run=true", f"out_dir={out}",
-            f"dataset_dir={tmp_path / 'data'}", "probe.inputs=[joint,image]")
+            f"dataset_dir={tmp_path / 'data'}", "probe.inputs=[joint,image,no_speed]")
     probes = [line for line in (out / "commands.log").read_text().splitlines() if line.startswith("arl-probe")]
     bc = [line.split() for line in probes if "label=bc" in line.split()]
-    assert sorted(next(a for a in args if a.startswith("inputs=")) for args in bc) == ["inputs=image", "inputs=joint"]
-    assert any(f"out_dir={out}/probe/bc_image_only" in args for args in bc)
+    assert sorted(next(a for a in args if a.startswith("inputs=")) for args in bc) == [
+        "inputs=image", "inputs=joint", "inputs=no_speed"]
+    folders = sorted(next(a for a in args if a.startswith("out_dir=")) for args in bc)
+    assert folders == [f"out_dir={out}/probe/{name}" for name in ("bc", "bc_image_only", "bc_no_speed")]
 
 
 def test_a_row_of_an_outside_package_is_left_out_without_it(tmp_path):
