@@ -13,7 +13,8 @@ from arl.report.table import Column, Row, metric_values
 PRETRAINING = {"none": "No pre-training", "imagenet": "ImageNet", "stdim": "Contrastive (ST-DIM)",
                "forward": "Forward", "inverse": "Inverse", "bc": "Behaviour Cloning"}
 ORDER = list(PRETRAINING)
-INPUTS_SUFFIX = {"joint": "", "image": " (image only)", "no_speed": " (no speed)"}  # a probe's ``inputs`` in its row name
+# a probe's ``inputs`` in its row name
+INPUTS_SUFFIX = {"joint": "", "image": " (image only)", "no_speed": " (no speed)"}
 
 
 def find_runs(folders) -> list[Path]:
