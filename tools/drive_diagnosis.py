@@ -23,8 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-BINARY = ("pedestrian_hazard", "vehicle_hazard", "red_light")
-STOPPED_MS = 0.5   # a car slower than this is standing
+from arl.data.format import BINARY_AFFORDANCES as BINARY
+from arl.data.format import STANDING_MPS
+
 MOVING_MS = 5.0    # the speed told to the model on a standing frame, to ask whether the image alone stops it
 BEFORE_S = 2.0     # a red light crossed: was it predicted in these seconds before the line?
 
@@ -54,7 +55,7 @@ def diagnose(model: str, town: str, traffic: str, weather: str, routes: int, max
             frame = {"speed": speed, "pred": {k: bool(agent.last_affordances[k] > 0.5) for k in BINARY},  # noqa: B023
                      "true": {k: bool(info["affordances"][k]) for k in BINARY},
                      "crossed": int(info["infractions"]["red_lights_crossed"])}
-            if speed < STOPPED_MS:  # the same image, the model told the car is moving
+            if speed < STANDING_MPS:  # the same image, the model told the car is moving
                 moving = agent.model.predict(obs[CENTRAL][None], np.array([MOVING_MS], np.float32),  # noqa: B023
                                              np.array([obs["command"]]))
                 frame["pred_moving"] = {k: bool(moving[k][0] > 0.5) for k in BINARY}
@@ -62,7 +63,7 @@ def diagnose(model: str, town: str, traffic: str, weather: str, routes: int, max
 
         ep = run_episode(env, agent, town, traffic, route, route_spec(town, route, max_route_m), w, seed,
                          repetition, on_frame)
-        stopped = [f for f in frames if f["speed"] < STOPPED_MS]
+        stopped = [f for f in frames if f["speed"] < STANDING_MPS]
         false_stop = {k: sum(f["pred"][k] and not f["true"][k] for f in stopped) for k in BINARY}
         false_stop_moving = {k: sum(f["pred_moving"][k] and not f["true"][k] for f in stopped) for k in BINARY}
         seen = missed = 0
@@ -104,7 +105,7 @@ def rates(counts: list[tuple[dict, int]]) -> str:
 
 def to_markdown(rows: list[dict], cmd: str, seconds: float, condition: str) -> str:
     lines = [f"# Why the learned drivers fail ({condition})", "", f"Command: `{cmd}` ({seconds:.0f} s).", "",
-             f"Per route: frames standing still (speed < {STOPPED_MS} m/s) and, of those, the frames where the",
+             f"Per route: frames standing still (speed < {STANDING_MPS} m/s) and, of those, the frames where the",
              "model predicted a hazard or red light that the truth did not hold (a false stop); red lights",
              f"crossed, and whether the model predicted the light in the {BEFORE_S:g} s before the line",
              "(an episode cut by --max-steps ends as a timeout).",

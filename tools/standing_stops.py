@@ -14,10 +14,8 @@ import argparse
 from collections.abc import Iterable
 from pathlib import Path
 
-from arl.data.format import BINARY_AFFORDANCES
+from arl.data.format import BINARY_AFFORDANCES, STANDING_MPS
 from arl.data.scan import dataset_samples
-
-STANDING_MPS = 0.5  # drive_diagnosis's threshold for a car standing still
 
 
 def count(metas: Iterable[dict]) -> dict[str, dict[str, int]]:

@@ -15,6 +15,7 @@ META_KEYS = ("episode", "frame", "time_s", "town", "weather", "traffic", "policy
              "command", "action", "affordances", "collision", "labels")
 ACTION_KEYS = ("steer", "throttle", "brake")
 BINARY_AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light")
+STANDING_MPS = 0.5  # m/s: a car slower than this stands still (the tools' diagnoses of stops)
 AFFORDANCE_KEYS = BINARY_AFFORDANCES + ("relative_angle",)
 COMMANDS = ("follow", "left", "right", "straight")
 ANGLE_BINS = [round(-0.5 + 0.05 * i, 2) for i in range(21)]  # radians, for the histogram
