@@ -210,17 +210,19 @@ def drive_agents(cfg, encoders: dict[str, Path], probes: dict[str, Path]) -> lis
 
 
 def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) -> list[Path]:
-    """One arl-drive multirun over the traffic levels per (agent, condition); the agents'
-    folders in row order."""
+    """One arl-drive multirun per (agent, condition) over the traffic levels it has no
+    results.json for (a drive cut short runs again only its missing levels: each is tens of
+    minutes at cpu scale); the agents' folders in row order."""
     root, d, rows = Path(cfg.out_dir) / "drive", cfg.drive, []
     for label, args in drive_agents(cfg, encoders, probes):
         rows.append(root / _folder_name(label))
         for cond in d.conditions:
             folder = rows[-1] / f"{cond.town}_{cond.weather}"
-            if all((folder / traffic / "results.json").exists() for traffic in d.traffic):
+            missing = [traffic for traffic in d.traffic if not (folder / traffic / "results.json").exists()]
+            if not missing:
                 continue
             run(f"drive {label} {cond.town} {cond.weather}", [
-                "arl-drive", "-m", f"traffic={','.join(d.traffic)}", *args, f"town={cond.town}",
+                "arl-drive", "-m", f"traffic={','.join(missing)}", *args, f"town={cond.town}",
                 f"weather={cond.weather}", f"routes={cfg.scale.routes}",
                 f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
                 f"repetitions={cfg.scale.repetitions}", f"weathers_per_route={cfg.scale.weathers_per_route}",

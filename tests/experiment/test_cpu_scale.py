@@ -80,6 +80,18 @@ def test_driving_tables_drive_one_encoder_per_row(tmp_path):
 
 
 @pytest.mark.cli
+def test_a_drive_cut_short_runs_again_only_its_missing_traffic_levels(tmp_path):
+    done = tmp_path / "table3_driving" / "drive" / "none" / "town01_train" / "empty"
+    done.mkdir(parents=True)
+    (done / "results.json").write_text("{}")
+    drives = [x for x in _commands("table3_driving", tmp_path) if x.startswith("arl-drive")]
+    first = [x for x in drives if "/drive/none/town01_train " in x + " "]
+    assert len(first) == 1 and "traffic=regular,dense " in first[0]
+    others = [x for x in drives if x not in first]
+    assert others and all("traffic=empty,regular,dense " in x for x in others)
+
+
+@pytest.mark.cli
 def test_each_drive_loads_the_model_its_probe_stage_writes(tmp_path):
     """Table 4 names its rows "five hours labels, 5 h data": the fine-tuned model is looked
     for in the folder the probe stage writes, not in one named after the row."""
