@@ -102,9 +102,10 @@ def _progress_flag(p: argparse.ArgumentParser) -> None:
 
 
 def _findings(args) -> None:
-    from arl.report.findings import write
+    from arl.report.findings import borrowed_row, write
 
-    print(write(args.experiments, args.scale, args.out, args.ground_truth), end="")
+    borrowed = [borrowed_row(spec) for spec in args.row]
+    print(write(args.experiments, args.scale, args.out, args.ground_truth, borrowed), end="")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -136,6 +137,9 @@ def parser() -> argparse.ArgumentParser:
     fnd.add_argument("--experiments", default="runs/experiments", help="the folder of the arl-experiment folders")
     fnd.add_argument("--scale", default="cpu")
     fnd.add_argument("--ground-truth", help="an arl-drive folder of the ground-truth benchmark (claim f)")
+    fnd.add_argument("--row", action="append", default=[], metavar="EXPERIMENT:LABEL=FOLDER",
+                     help="a row of EXPERIMENT read from another experiment's row folder that ran it "
+                          "(e.g. table4_data_ablation:five hours labels, 50 h data=.../table3_driving_cpu/drive/bc)")
     fnd.add_argument("--out", default="findings.md")
     fnd.set_defaults(func=_findings)
 

@@ -383,23 +383,66 @@ def peers_finding(table1: dict[str, list[dict]], table3: dict) -> Finding | None
 # ---- the page
 
 
-def findings(experiments: Path, scale: str, ground_truth: Path | None) -> list[Finding]:
-    def exp(name: str) -> Path:
-        return Path(experiments) / f"{name}_{scale}"
+# the experiments the claims read, and the stage of each whose runs they test
+EXPERIMENTS = {"table1_linear_probe": "probe", "table2_random_vs_expert": "probe",
+               "supp_bc_driving_vs_pretraining": "drive", "table4_data_ablation": "drive",
+               "table3_driving": "drive"}
 
-    table1 = probe_rows(exp("table1_linear_probe") / "probe")
-    out = [psi_finding(table1), hazard_finding(table1),
-           expert_finding(probe_rows(exp("table2_random_vs_expert") / "probe")),
-           bc_driving_finding(drive_rows(exp("supp_bc_driving_vs_pretraining") / "drive")),
-           data_amount_finding(drive_rows(exp("table4_data_ablation") / "drive"))]
+
+def borrowed_row(spec: str) -> tuple[str, str, Path]:
+    """``EXPERIMENT:LABEL=FOLDER`` -> (experiment, label, folder): a row of EXPERIMENT that
+    another experiment ran with the same commands (Table 4's "five hours labels, 50 h data"
+    is Table 3's BC row), read from FOLDER under EXPERIMENT's name for it."""
+    from arl.config import ConfigError
+
+    name, sep, rest = spec.partition(":")
+    label, eq, folder = rest.partition("=")
+    if not (sep and eq and label.strip() and folder.strip()):
+        raise ConfigError(f"--row {spec!r}: expected EXPERIMENT:LABEL=FOLDER")
+    if name not in EXPERIMENTS:
+        raise ConfigError(f"--row {spec!r}: unknown experiment {name!r}; the claims read {', '.join(EXPERIMENTS)}")
+    return name, label.strip(), Path(folder.strip())
+
+
+def _rows(folder: Path, stage: str) -> dict:
+    return probe_rows(folder) if stage == "probe" else drive_rows(folder)
+
+
+def _borrow(rows: dict, label: str, folder: Path, stage: str) -> None:
+    """``rows[label]``: the one row whose runs ``folder`` holds."""
+    found = _rows(folder, stage)
+    if len(found) != 1:
+        what = f"the rows {', '.join(map(repr, found))}" if found else f"no {stage} runs"
+        raise FileNotFoundError(f"{folder}: one row's {stage} runs expected for {label!r}, found {what}")
+    rows[label] = next(iter(found.values()))
+
+
+def findings(experiments: Path, scale: str, ground_truth: Path | None,
+             borrowed: list[tuple[str, str, Path]] = ()) -> list[Finding]:
+    tables = {name: _rows(Path(experiments) / f"{name}_{scale}" / stage, stage) for name, stage in EXPERIMENTS.items()}
+    for name, label, folder in borrowed:
+        _borrow(tables[name], label, folder, EXPERIMENTS[name])
+    table1, table3 = tables["table1_linear_probe"], tables["table3_driving"]
+    out = [psi_finding(table1), hazard_finding(table1), expert_finding(tables["table2_random_vs_expert"]),
+           bc_driving_finding(tables["supp_bc_driving_vs_pretraining"]),
+           data_amount_finding(tables["table4_data_ablation"])]
     gt = [json.loads(p.read_text()) for p in sorted(Path(ground_truth).rglob("results.json"))] if ground_truth else []
     out.append(ground_truth_finding(gt))
-    table3 = drive_rows(exp("table3_driving") / "drive")
     peers = peers_finding(table1, table3)
     return out + ([peers] if peers else []) + [driving_finding(table3)]
 
 
-def to_markdown(items: list[Finding], scale: str) -> str:
+def sources(experiments: Path, ground_truth: Path | None, borrowed: list[tuple[str, str, Path]] = ()) -> str:
+    """Where the page's runs are, so that the page says what made it."""
+    text = f"Runs: the experiment folders under `{experiments}`"
+    text += f", the ground truth in `{ground_truth}`" if ground_truth else ", no ground-truth run"
+    if borrowed:
+        text += "; rows run by another experiment: " + "; ".join(
+            f"{name}'s \"{label}\" from `{folder}`" for name, label, folder in borrowed)
+    return text + "."
+
+
+def to_markdown(items: list[Finding], scale: str, source: str = "") -> str:
     lines = [f"# The paper's findings on ARL-Town, {scale} scale", "",
              "Written by `arl findings` from the run folders (see arl/report/findings.py for the rule): a",
              "comparison counts for a claim when it is significant in the claim's direction; a claim holds",
@@ -412,8 +455,9 @@ def to_markdown(items: list[Finding], scale: str) -> str:
              "out neither, is a planning figure (arl/report/power.py): the runs per row (pre-training seeds,",
              "or episodes and lights passed) at which its test would tell the rows apart with 80 % power,",
              "taking the observed means and spreads as the truth; rough (the observed difference is itself",
-             "noisy), but it says what answering a \"cannot tell\" would cost.", "",
-             "| | claim | verdict |", "|---|---|---|"]
+             "noisy), but it says what answering a \"cannot tell\" would cost.", ""]
+    lines += [source, ""] if source else []
+    lines += ["| | claim | verdict |", "|---|---|---|"]
     lines += [f"| ({f.key}) | {f.claim} | **{f.verdict}** |" for f in items]
     for f in items:
         lines += ["", f"## ({f.key}) {f.claim}: {f.verdict}", "", f"> {f.quote}", "", f"From {f.source}."]
@@ -438,7 +482,9 @@ def to_markdown(items: list[Finding], scale: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(experiments: Path, scale: str, out: Path, ground_truth: Path | None = None) -> str:
-    text = to_markdown(findings(experiments, scale, ground_truth), scale)
+def write(experiments: Path, scale: str, out: Path, ground_truth: Path | None = None,
+          borrowed: list[tuple[str, str, Path]] = ()) -> str:
+    text = to_markdown(findings(experiments, scale, ground_truth, borrowed), scale,
+                       sources(experiments, ground_truth, borrowed))
     Path(out).write_text(text)
     return text

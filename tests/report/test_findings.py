@@ -1,6 +1,7 @@
 """findings.md's verdicts come from run folders: constructed metrics give known verdicts."""
 
 import json
+import re
 
 import pytest
 
@@ -238,3 +239,55 @@ def test_driving_claim_compares_bc_and_inverse_with_the_other_rows_per_town(tmp_
     against = [c for c in found.comparisons if c.outcome == "against"]
     assert [(c.b, c.metric) for c in against] == [("imagenet", "success % town01 train")] * 2
     assert {c.outcome for c in found.comparisons if c.b == "imagenet" and "town02" in c.metric} == {"missing"}
+
+
+def test_a_row_another_experiment_ran_is_read_under_the_borrowing_experiments_name(tmp_path):
+    """Table 4's five hours labels, 50 h data is Table 3's BC row: read from its folder, the
+    claim tests it, and the page says where it came from."""
+    table4_runs(tmp_path / "table4_data_ablation_cpu", labels=("five hours labels",), step=(7, 7))
+    t4 = tmp_path / "table4_data_ablation_cpu" / "drive"
+    for amount in ("no data", "50 h data"):
+        row = t4 / f"five hours labels, {amount}"
+        row.rename(tmp_path / amount)  # another experiment's folder, its label what that one called it
+        for p in (tmp_path / amount).rglob("results.json"):
+            p.write_text(p.read_text().replace(f"five hours labels, {amount}", "bc"))
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None) if f.key == "e"]
+    assert sum(c.outcome == "missing" for c in found.comparisons if "five hours" in c.metric) == 10
+    borrowed = [F.borrowed_row(f"table4_data_ablation:five hours labels, {amount}={tmp_path / amount}")
+                for amount in ("no data", "50 h data")]
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None, borrowed) if f.key == "e"]
+    assert {c.outcome for c in found.comparisons if "five hours" in c.metric} == {"for"}
+    text = F.write(tmp_path, "cpu", tmp_path / "findings.md", None, borrowed)
+    assert f"table4_data_ablation's \"five hours labels, 50 h data\" from `{tmp_path / '50 h data'}`" in text
+
+
+@pytest.mark.parametrize("spec, message", [
+    ("table4_data_ablation", "expected EXPERIMENT:LABEL=FOLDER"),
+    ("table4_data_ablation:bc", "expected EXPERIMENT:LABEL=FOLDER"),
+    ("table4:bc=runs/x", "unknown experiment 'table4'; the claims read table1_linear_probe, "),
+])
+def test_a_malformed_borrowed_row_is_refused_naming_it(spec, message):
+    from arl.config import ConfigError
+
+    with pytest.raises(ConfigError, match=re.escape(f"--row '{spec}': {message}")):
+        F.borrowed_row(spec)
+
+
+def test_a_borrowed_folder_must_hold_one_row(tmp_path):
+    t3 = tmp_path / "table3_driving_cpu"
+    for row in ("bc", "none"):
+        drive_run(t3, row, "town01", "train", "empty", success=5)
+    for folder, found in ((tmp_path / "nope", "no drive runs"), (t3 / "drive", "the rows 'bc', 'none'")):
+        message = f"{folder}: one row's drive runs expected for 'x', found {found}"
+        with pytest.raises(FileNotFoundError, match=re.escape(message)):
+            F.findings(tmp_path, "cpu", None, [("table4_data_ablation", "x", folder)])
+
+
+def test_the_command_refuses_a_bad_row_in_one_line_and_writes_no_page(tmp_path, capsys):
+    from arl.cli.main import main
+
+    out = tmp_path / "findings.md"
+    with pytest.raises(SystemExit) as exc:
+        main(["findings", "--experiments", str(tmp_path), "--row", "table4_data_ablation:x", "--out", str(out)])
+    assert exc.value.code == 2 and not out.exists()
+    assert capsys.readouterr().err == "error: --row 'table4_data_ablation:x': expected EXPERIMENT:LABEL=FOLDER\n"
