@@ -23,8 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arl.data.format import BINARY_AFFORDANCES as BINARY
-from arl.data.format import STANDING_MPS
+from arl.data.format import BINARY_AFFORDANCES as BINARY, STANDING_MPS
 
 MOVING_MS = 5.0    # the speed told to the model on a standing frame, to ask whether the image alone stops it
 BEFORE_S = 2.0     # a red light crossed: was it predicted in these seconds before the line?
