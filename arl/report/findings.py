@@ -462,8 +462,8 @@ def to_markdown(items: list[Finding], scale: str, source: str = "") -> str:
     for f in items:
         lines += ["", f"## ({f.key}) {f.claim}: {f.verdict}", "", f"> {f.quote}", "", f"From {f.source}."]
         if f.comparisons:
-            tests = sorted({c.test for c in f.comparisons})
-            lines += [f"Test: {', '.join(tests)}.", "",
+            tests = dict.fromkeys(c.test for c in f.comparisons)  # in the order the table meets them
+            lines += [f"Test: {'; '.join(tests)}.", "",
                       "| metric | row | mean ± std | against | mean ± std | | p | outcome | runs for 80 % power |",
                       "|---|---|---|---|---|---|---|---|---|"]
             lines += [c.line() for c in f.comparisons]

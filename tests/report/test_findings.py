@@ -291,3 +291,31 @@ def test_the_command_refuses_a_bad_row_in_one_line_and_writes_no_page(tmp_path, 
         main(["findings", "--experiments", str(tmp_path), "--row", "table4_data_ablation:x", "--out", str(out)])
     assert exc.value.code == 2 and not out.exists()
     assert capsys.readouterr().err == "error: --row 'table4_data_ablation:x': expected EXPERIMENT:LABEL=FOLDER\n"
+
+
+def documented_findings_command(readme: str) -> list[str]:
+    """The arguments of the `arl findings` command docs/results/README.md gives for the committed page."""
+    import shlex
+
+    block = readme.split("## findings.md", 1)[1].split("\n\n", 2)[1]
+    lines = [line.strip().rstrip("\\") for line in block.splitlines()]
+    runs = lines[0].removeprefix("R=")
+    return shlex.split(" ".join(lines[1:]).replace("$R", runs))
+
+
+def test_the_committed_findings_page_is_what_its_documented_command_gives(monkeypatch, tmp_path):
+    """docs/results/findings.md is the page the command above it in docs/results/README.md
+    writes from the runs committed beside it: a change to the rule, the runs or the command
+    shows here until the page is written again."""
+    from pathlib import Path
+
+    from arl.cli.main import main
+
+    monkeypatch.chdir(Path(__file__).parents[2])
+    args = documented_findings_command(Path("docs/results/README.md").read_text())
+    assert args[:2] == ["arl", "findings"] and "--out" in args
+    out = args.index("--out")
+    page = Path(args[out + 1])
+    args[out + 1] = str(tmp_path / "findings.md")
+    main(args[1:])
+    assert (tmp_path / "findings.md").read_text() == page.read_text()
