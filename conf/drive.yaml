@@ -21,6 +21,7 @@ routes: 25            # the first N of the town's 25 fixed routes
 route: null           # or just this one route index
 max_route_m: null     # cut every route at about this length (quick checks)
 max_steps: null       # cut every episode after this many frames (a timeout; quick checks)
+blocked_s: null       # end an episode as "blocked" once the car has stood this many seconds with the way clear
 repetitions: 1
 seed: 0
 workers: 2            # episodes run in this many processes

@@ -69,8 +69,8 @@ COMMANDS = {
     "sim": (_simple("sim", repeats="repeats"), "simulator frames/s per core by town, traffic and cameras"),
     "collect": (_simple("collect", repeats="repeats"), "arl-collect frames/s with 1 and 2 workers, bytes per frame"),
     "probe": (_simple("probe", repeats="repeats"), "a linear probe on 36,000 cached features; feature extraction"),
-    "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(repeats=args.repeats,
-                                                                              full=not args.quick),
+    "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(
+        encoders=tuple(args.encoders or ["tiny", "resnet34"]), repeats=args.repeats, full=not args.quick),
               "model-driven frames/s; the ground-truth benchmark's time"),
     "pipeline": (_pipeline, "every stage at a scale's settings on small data (a smoke run), each stage timed"),
 }
@@ -83,8 +83,8 @@ def add_parser(sub) -> None:
     bench.add_argument("--repeats", type=int, default=5, help="repeats, or timed windows, to take the median of")
     bench.add_argument("--data", help="loader, train: a dataset folder (loader default: synthetic shards)")
     bench.add_argument("--quick", action="store_true", help="drive: skip the full 300-episode benchmark")
-    bench.add_argument("--encoders", nargs="+", help="train: encoders (default tiny resnet34; with --data resnet34); "
-                                                      "pipeline: the encoder instead of the scale's")
+    bench.add_argument("--encoders", nargs="+", help="train, drive: encoders (default tiny resnet34; train with --data "
+                                                      "resnet34); pipeline: the encoder instead of the scale's")
     bench.add_argument("--steps", type=int, help="train: timed steps (default 30); pipeline: pre-training steps (300)")
     bench.add_argument("--workers", nargs="+", help="loader: worker counts to measure; train --data: data.num_workers "
                                                      "(default auto)")

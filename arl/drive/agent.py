@@ -46,6 +46,27 @@ def require_finite(values: dict, agent: str, source: str) -> None:
                          f"it cannot drive on that")
 
 
+class LastAnswer:
+    """A camera model's answer to the last (picture, speed, command) it saw, kept: a car
+    standing in an empty street sees the same picture frame after frame (in a standing
+    learned car's empty-traffic episode, 1,492 of 1,500 frames), and the same input gives
+    the same answer, so the forward pass is skipped and the drive is the same to the bit."""
+
+    def __init__(self, sensor: str):
+        self.sensor = sensor
+        self.reset()
+
+    def reset(self) -> None:
+        self.key, self.value = None, None
+
+    def get(self, obs: dict, answer):
+        """``answer()`` unless ``obs`` holds the input of the last call."""
+        key = (obs[self.sensor].tobytes(), np.asarray(obs["speed"]).tobytes(), int(obs["command"]))
+        if key != self.key:
+            self.key, self.value = key, answer()
+        return self.value
+
+
 def build_agent(section) -> Agent:
     from arl.config import build_plugin
 

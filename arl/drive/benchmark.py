@@ -47,6 +47,7 @@ class Condition:
     weathers_per_route: str = "all"  # NoCrash's; "one" cycles the weathers over the routes
     lookahead_m: float = LOOKAHEAD_M  # how far ahead the route point of psi lies
     sensor_params: dict = field(default_factory=dict)  # sensor name -> its parameters (arl.sim.sensor)
+    blocked_s: float | None = None  # end an episode after this long a clear wait (arl.drive.episode)
 
     def weathers(self) -> tuple[str, ...]:
         return weather_set(self.weather)
@@ -120,7 +121,7 @@ class WorkerState:
 
             recorder = Recorder(agent)
         ep = run_episode(env, agent, c.town, c.traffic, route, route_spec(c.town, route, c.max_route_m),
-                         weather, seed, repetition, recorder)
+                         weather, seed, repetition, recorder, c.blocked_s)
         if recorder is not None:
             recorder.save(f"{c.video_dir}/{c.town}_{c.traffic}_{weather}_r{route:02d}_k{repetition}_{ep.outcome}")
         return ep
@@ -154,6 +155,8 @@ def check_condition(condition: Condition) -> None:
         raise ConfigError(f"weathers_per_route: '{condition.weathers_per_route}' is not one of "
                           f"{', '.join(WEATHERS_PER_ROUTE)}")
     check_lookahead(condition.lookahead_m)
+    if condition.blocked_s is not None and not condition.blocked_s > 0:
+        raise ConfigError(f"blocked_s: must be above 0 (or null: never), not {condition.blocked_s}")
     check_sensor_params(condition.sensor_params)
     condition.weathers()
 
@@ -216,4 +219,5 @@ def _blind_key(condition: Condition, episode: tuple, state: WorkerState) -> tupl
     if c.video_dir is not None or list(state.agent(c).sensors):
         return None
     route, repetition, _, seed = episode
-    return (repr(c.agent), c.town, c.traffic, c.max_route_m, c.max_steps, c.lookahead_m, route, repetition, seed)
+    return (repr(c.agent), c.town, c.traffic, c.max_route_m, c.max_steps, c.lookahead_m, c.blocked_s, route,
+            repetition, seed)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from arl.drive.agent import require_finite
+from arl.drive.agent import LastAnswer, require_finite
 from arl.sim.sensor import CENTRAL
 from arl.sim.world import ACTION_KEYS
 
@@ -21,12 +21,16 @@ class PolicyAgent:
 
     def __init__(self, objective, source: str = "the objective being trained"):
         self.objective, self.source = objective, source
+        self.answer = LastAnswer(CENTRAL)
 
     def reset(self) -> None:
-        pass
+        self.answer.reset()
+
+    def act(self, obs: dict, info: dict) -> np.ndarray:
+        return self.answer.get(obs, lambda: self.action(obs)).copy()
 
     @torch.no_grad()
-    def act(self, obs: dict, info: dict) -> np.ndarray:
+    def action(self, obs: dict) -> np.ndarray:
         obj = self.objective
         device = next(obj.parameters()).device
         image = torch.from_numpy(np.ascontiguousarray(obs[CENTRAL])).permute(2, 0, 1)[None].to(device)

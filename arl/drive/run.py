@@ -48,7 +48,8 @@ def conditions_from_config(cfg: DictConfig, run_dir: Path) -> list[tuple[Path, C
                               max_route_m=None if cfg.max_route_m is None else float(cfg.max_route_m),
                               max_steps=cfg.max_steps,
                               weathers_per_route=cfg.weathers_per_route, lookahead_m=cfg.lookahead_m,
-                              sensor_params=to_kwargs(cfg.sensor_params or {}))
+                              sensor_params=to_kwargs(cfg.sensor_params or {}),
+                              blocked_s=None if cfg.blocked_s is None else float(cfg.blocked_s))
         check_condition(condition)
         out.append((folder, condition))
     return out
@@ -79,7 +80,7 @@ def run(cfg: DictConfig, run_dir: Path) -> list[dict]:
                 "repetitions": condition.repetitions, "seed": condition.seed,
                 "max_route_m": condition.max_route_m, "max_steps": condition.max_steps,
                 "weathers_per_route": condition.weathers_per_route, "lookahead_m": condition.lookahead_m,
-                "sensor_params": condition.sensor_params,
+                "sensor_params": condition.sensor_params, "blocked_s": condition.blocked_s,
                 "label": cfg.label}
         res = write_run(folder, eps, meta)
         results.append(res)

@@ -226,6 +226,7 @@ def drive(cfg, encoders: dict[str, Path], probes: dict[str, Path], run: Runner) 
                 f"weather={cond.weather}", f"routes={cfg.scale.routes}",
                 f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
                 f"repetitions={cfg.scale.repetitions}", f"weathers_per_route={cfg.scale.weathers_per_route}",
+                f"blocked_s={_hydra_value(cfg.scale.blocked_s)}",
                 f"workers={cfg.workers}", f"label={_hydra_string(label)}", f"out_dir={folder}",
                 "hydra.sweep.subdir=${traffic}", "progress=true", *_launcher(cfg)])
     return rows

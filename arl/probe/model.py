@@ -83,7 +83,8 @@ class AffordanceModel(nn.Module):
     def predict(self, images: np.ndarray, speed: np.ndarray, command: np.ndarray) -> dict[str, np.ndarray]:
         """Camera images uint8 [B, 88, 200, 3] RGB, speed m/s, command index -> per affordance
         0/1 (binary) or the value (regression)."""
-        self.eval()
+        if self.training:  # a drive calls this every frame, and eval() walks every module (about 3 % of a frame)
+            self.eval()
         device = next(self.parameters()).device
         image = torch.from_numpy(np.ascontiguousarray(images)).to(device).permute(0, 3, 1, 2)
         out = self(image, torch.as_tensor(speed, dtype=torch.float32, device=device),

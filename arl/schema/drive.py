@@ -30,6 +30,7 @@ class Drive:
     route: Optional[int] = MISSING
     max_route_m: Optional[float] = above(0)
     max_steps: Optional[int] = at_least(1)
+    blocked_s: Optional[float] = above(0)
     repetitions: int = at_least(1)
     seed: int = at_least(0)
     workers: int = at_least(1)

@@ -45,6 +45,7 @@ class Scale:
     max_route_m: Optional[float] = above(0)
     repetitions: int = at_least(1)
     weathers_per_route: str = one_of(*WEATHERS_PER_ROUTE)
+    blocked_s: Optional[float] = above(0)  # arl-drive's: end a clear wait this long (null: never, as NoCrash)
 
 
 @dataclass

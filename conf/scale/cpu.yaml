@@ -29,3 +29,4 @@ routes: 25
 max_route_m: 300      # routes cut at about 300 m: a model-driven CPU episode is then 10-25 s (a car that never moves: about 50 s)
 repetitions: 1
 weathers_per_route: one   # weathers cycle over the routes (25 x 3 traffic levels per town), not 25 x 4 x 3
+blocked_s: null          # arl-drive ends no episode early (a learned car may stand minutes, then arrive: docs/results/README.md)

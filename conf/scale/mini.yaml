@@ -22,3 +22,4 @@ routes: 10
 max_route_m: 300     # routes cut at about 300 m: a model-driven CPU episode is then about 10 s
 repetitions: 1
 weathers_per_route: one   # weathers cycle over the routes (quick); the paper scale drives every weather
+blocked_s: null          # arl-drive ends no episode early: cars stand until the time limit

@@ -23,3 +23,4 @@ routes: 25
 max_route_m: null    # the whole route
 repetitions: 3
 weathers_per_route: all   # NoCrash: every route under every weather of the set
+blocked_s: null          # arl-drive ends no episode early: cars stand until the time limit

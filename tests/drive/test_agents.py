@@ -97,3 +97,42 @@ def test_agent_errors_are_one_line_in_the_commands(capsys):
             raise AgentError("agent x: the model m predicted steer=nan")
     assert exit_.value.code == 2
     assert capsys.readouterr().err == "error: agent x: the model m predicted steer=nan\n"
+
+
+def test_a_repeated_input_is_answered_without_the_model(monkeypatch, gt_agent_cfg):
+    """A standing car in an empty street sees one picture for many frames: the model runs
+    once per distinct (picture, speed, command), and each frame gets the same affordances."""
+    import arl.probe.model
+
+    monkeypatch.setattr(arl.probe.model.AffordanceModel, "load", classmethod(lambda cls, d: FakeModel()))
+    agent = build_agent({**gt_agent_cfg, "affordances": "model", "model_ckpt": "runs/probe"})
+    picture = np.zeros((88, 200, 3), np.uint8)
+    other = picture.copy()
+    other[40, 100, 1] = 1
+    inputs = [(picture, 0.0, 0), (picture, 0.0, 0), (picture, 0.0, 0), (other, 0.0, 0), (other, 0.0, 0),
+              (other, 0.1, 0), (other, 0.1, 2), (picture, 0.0, 0)]
+    FakeModel.calls.clear()
+    answers = [agent.affordances({"central": p, "speed": np.array([v], np.float32), "command": c}, {})
+               for p, v, c in inputs]
+    assert [(speed, command) for _, _, speed, command in FakeModel.calls] == [
+        ([0.0], [0]), ([0.0], [0]), ([pytest.approx(0.1)], [0]), ([pytest.approx(0.1)], [2]), ([0.0], [0])]
+    assert all(a == answers[0] for a in answers)
+    answers[0]["vehicle_hazard"] = 7  # a caller's change does not reach the kept answer
+    assert agent.affordances({"central": picture, "speed": np.array([0.0], np.float32), "command": 0},
+                             {})["vehicle_hazard"] == 1
+    agent.reset()  # a new episode asks the model again
+    agent.affordances({"central": picture, "speed": np.array([0.0], np.float32), "command": 0}, {})
+    assert len(FakeModel.calls) == 6
+
+
+def test_the_end_to_end_policy_answers_a_repeated_input_once():
+    from arl.config import build_plugin
+    from arl.plugins.agents.end_to_end import PolicyAgent
+
+    objective = build_plugin("objectives", {"name": "bc"}, build_plugin("encoders", {"name": "tiny"})).eval()
+    agent, runs = PolicyAgent(objective), []
+    objective.action_head.register_forward_hook(lambda *_: runs.append(1))
+    obs = {"central": np.zeros((88, 200, 3), np.uint8), "speed": np.array([0.0], np.float32), "command": 0}
+    first, second = agent.act(obs, {}), agent.act(obs, {})
+    assert len(runs) == 1 and np.array_equal(first, second)
+    assert np.array_equal(first, agent.action(obs)) and len(runs) == 2

@@ -11,6 +11,7 @@ import torch
 from PIL import Image, ImageSequence
 
 from arl.config import ConfigError
+from arl.drive.episode import OUTCOMES
 from arl.plugins.agents.end_to_end import load_driving_objective
 from arl.sim.scene import WEATHERS
 from cli_helpers import run_cli
@@ -47,8 +48,7 @@ def test_end_to_end_agent_drives_from_a_checkpoint_with_video(bc_run, tmp_path):
     res = json.loads((out / "results.json").read_text())
     assert res["episodes"] == 1 and res["agent"]["name"] == "end_to_end"
     (row,) = list(csv.DictReader(open(out / "episodes.csv")))
-    assert row["outcome"] in ("success", "collision_vehicle", "collision_pedestrian", "collision_static",
-                              "timeout", "off_route")
+    assert row["outcome"] in OUTCOMES
     (gif,) = (out / "videos").glob("*.gif")
     with Image.open(gif) as im:
         assert im.width == 200 + 176  # camera beside the bev
@@ -92,6 +92,7 @@ def test_unknown_town_route_and_key_are_named(tmp_path):
 
 @pytest.mark.parametrize("override,line", [
     ("routes=abc", "routes: must be a whole number, not 'abc'"),
+    ("blocked_s=0", "blocked_s: must be a number > 0 or null, not 0"),
     ("weather=snow", "weather: unknown weather 'snow'; weathers: clear_noon, wet_noon, hard_rain_noon, "
                      "clear_sunset, wet_sunset, soft_rain_sunset (or train, new, all)"),
 ])

@@ -48,7 +48,7 @@ def test_tracks_a_junction_turn(empty_env, gt_agent_cfg):
     env, agent = empty_env, build_agent(gt_agent_cfg)
     index = _turning_route(env)
     dist = []
-    outcome, info, _ = drive(env, agent, route_spec("town01", index, 150.0), "clear_noon", 0,
+    outcome, info, *_ = drive(env, agent, route_spec("town01", index, 150.0), "clear_noon", 0,
                              on_frame=lambda o, i, a: dist.append(i["labels"]["distance_from_route"]))
     assert outcome == "success"
     assert max(dist) < 1.0  # inside the lane through the turn

@@ -1,4 +1,4 @@
-"""Episode accounting on constructed scenes: red light, pedestrian hit, timeout, off route."""
+"""Episode accounting on constructed scenes: red light, pedestrian hit, timeout, off route, blocked."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from arl.drive.agent import build_agent
-from arl.drive.episode import make_env, run_episode
+from arl.drive.episode import ClearWait, make_env, run_episode
 from arl.drive.routes import route_spec
 from arl.sim.scene import RED
 
@@ -84,6 +84,42 @@ def test_standing_still_times_out(empty_env):
     ep = _episode(empty_env, Scripted(action=[0, 0, 1]), route)
     assert ep.outcome == "timeout"
     assert abs(ep.time_s - 0.8 * ep.route_length_m) < 0.1 and ep.completion == 0.0
+
+
+def _labels(speed=0.0, vehicle=None, walker=None, light="none"):
+    return {"speed": speed, "vehicle_distance": vehicle, "pedestrian_distance": walker, "light_state": light}
+
+
+def test_the_clear_wait_counts_standing_with_nothing_ahead_until_the_car_moves():
+    wait = ClearWait()
+    assert wait.step(_labels(), 1.0) == 1.0
+    assert wait.step(_labels(vehicle=15.0), 1.0) == 1.0  # a reason to stand holds the clock...
+    assert wait.step(_labels(light="red"), 1.0) == wait.step(_labels(light="yellow"), 1.0) == 1.0
+    assert wait.step(_labels(walker=19.0), 1.0) == 1.0
+    assert wait.step(_labels(light="green"), 1.0) == 2.0  # ...and does not reset it: light cycles add up
+    assert wait.step(_labels(speed=0.4), 1.0) == 3.0  # still standing (below STANDING_MPS)
+    assert wait.step(_labels(speed=0.5), 1.0) == 0.0 and wait.longest == 3.0  # moving resets it
+    assert wait.step(_labels(), 0.5) == 0.5 and wait.longest == 3.0
+
+
+def test_standing_with_the_way_clear_is_blocked_after_blocked_s(empty_env):
+    route = route_spec("town01", 0, 40.0)
+    timeout = _episode(empty_env, Scripted(action=[0, 0, 1]), route)
+    assert timeout.outcome == "timeout" and abs(timeout.stood_clear_s - timeout.time_s) < 0.1
+    ep = _episode(empty_env, Scripted(action=[0, 0, 1]), route, blocked_s=2.0)
+    assert ep.outcome == "blocked" and ep.steps == 40 and ep.stood_clear_s == 2.0 and ep.completion == 0.0
+
+
+def test_standing_at_a_red_light_is_never_blocked(all_red_env, gt_agent_cfg):
+    ep = _episode(all_red_env, build_agent(gt_agent_cfg), route_spec("town01", 0, 250.0), blocked_s=1.0)
+    assert ep.outcome == "timeout" and ep.red_lights_crossed == 0 and ep.stood_clear_s < 1.0
+
+
+def test_the_ground_truth_driver_in_traffic_is_not_blocked(gt_agent_cfg):
+    env, agent, route = make_env("town01", "regular"), build_agent(gt_agent_cfg), route_spec("town01", 3, 150.0)
+    free, held = _episode(env, agent, route), _episode(env, agent, route, blocked_s=1.0)
+    assert free.outcome == held.outcome == "success" and free.steps == held.steps
+    assert free.stood_clear_s < 1.0
 
 
 def test_leaving_the_route_by_30_m_ends_it(empty_env):

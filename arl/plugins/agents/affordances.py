@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from arl.config import ConfigError, accepted_parameters, check_keys, check_types
-from arl.drive.agent import require_finite
+from arl.drive.agent import LastAnswer, require_finite
 from arl.drive.controller import NEEDED, AffordanceController
 from arl.sim.sensor import CENTRAL
 
@@ -53,13 +53,18 @@ class AffordanceAgent:
         self.sensors = [CENTRAL] if self.model is not None else []
         self.controller = AffordanceController(lateral, longitudinal, **controller)
         self.last_affordances: dict | None = None
+        self.answer = LastAnswer(CENTRAL)
 
     def reset(self) -> None:
         self.controller.reset()
+        self.answer.reset()
 
     def affordances(self, obs: dict, info: dict) -> dict:
         if self.model is None:
             return info["affordances"]
+        return dict(self.answer.get(obs, lambda: self.predict(obs)))
+
+    def predict(self, obs: dict) -> dict:
         out = self.model.predict(obs[CENTRAL][None], np.asarray(obs["speed"], np.float32).reshape(1),
                                  np.array([obs["command"]]))
         predicted = {k: v[0].item() for k, v in out.items()}

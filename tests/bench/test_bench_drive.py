@@ -1,0 +1,12 @@
+"""arl bench drive: its records (the figures themselves are the benchmark's, not a test's)."""
+
+from __future__ import annotations
+
+from arl.bench.drive import run
+
+
+def test_drive_bench_gives_model_and_standing_frames_per_s():
+    model, standing = run(encoders=("tiny",), frames=5, repeats=1, full=False)
+    assert model["name"] == "drive_model" and model["encoder"] == "tiny" and model["frames_per_s"] > 0
+    assert standing["name"] == "drive_standing" and standing["encoder"] == "tiny"
+    assert standing["speedup"] == standing["frames_per_s"] / standing["computed_frames_per_s"]
