@@ -3,9 +3,9 @@
 Three figures: frames/s of a model-driven car (camera rendering plus one forward pass per
 frame, one core, untrained BC networks of each encoder); frames/s of a car standing in the
 empty town, where the picture repeats and the agent keeps its last answer
-(arl.drive.agent.LastAnswer), against the same frames with every answer computed; and the wall time of the whole
-ground-truth benchmark (2 towns x 3 traffic levels x 25 routes x 2 weather sets = 300 episodes),
-which renders nothing and runs in ``workers`` processes.
+(arl.drive.agent.LastAnswer), against the same frames with every answer computed; and the
+wall time of the whole ground-truth benchmark (2 towns x 3 traffic levels x 25 routes x 2
+weather sets = 300 episodes), which renders nothing and runs in ``workers`` processes.
 """
 
 from __future__ import annotations

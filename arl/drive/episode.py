@@ -12,7 +12,9 @@ own prediction changes, and such episodes are most of a learned model's driving 
 time summed since the car last moved: a car that stands through several light cycles
 adds up its green phases), and ``blocked_s`` ends the episode once the wait reaches it,
 as "blocked" (the CARLA leaderboard's agent-blocked end, with the ground truth's reasons
-to stand taken out of the clock). Off by default, as in NoCrash.
+to stand taken out of the clock). Off by default, as in NoCrash: learned cars have stood
+minutes with the way clear and then arrived, so a threshold short enough to save time
+ends successes (docs/results/README.md, "The driving tables' time").
 """
 
 from __future__ import annotations
