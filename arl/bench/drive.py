@@ -63,7 +63,8 @@ def standing_frames_per_s(encoder: str, frames: int, keep: bool) -> float:
     if not keep:
         agent.answer.get = lambda obs, answer: answer()
     env = make_env("town01", "empty", agent.sensors)
-    obs, info = env.reset(seed=0, options={"route": route_spec("town01", 0)})
+    # a dry weather: drawn rain changes every picture, and nothing would repeat
+    obs, info = env.reset(seed=0, options={"route": route_spec("town01", 0), "weather": "clear_noon"})
     brake = np.array([0.0, 0.0, 1.0], np.float32)
     t0 = time.perf_counter()
     for _ in range(frames):

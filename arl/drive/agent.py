@@ -49,8 +49,9 @@ def require_finite(values: dict, agent: str, source: str) -> None:
 class LastAnswer:
     """A camera model's answer to the last (picture, speed, command) it saw, kept: a car
     standing in an empty street sees the same picture frame after frame (in a standing
-    learned car's empty-traffic episode, 1,492 of 1,500 frames), and the same input gives
-    the same answer, so the forward pass is skipped and the drive is the same to the bit."""
+    learned car's empty-traffic episode under clear noon, 1,492 of 1,500 frames; drawn
+    rain changes every picture), and the same input gives the same answer, so the forward
+    pass is skipped and the drive is the same to the bit."""
 
     def __init__(self, sensor: str):
         self.sensor = sensor
