@@ -27,16 +27,22 @@ def build_encoder(name: str):
     return build_plugin("encoders", OmegaConf.to_container(OmegaConf.load(path)) if path.is_file() else {"name": name})
 
 
-def model_frames_per_s(encoder: str, frames: int, seed: int = 0) -> float:
+def untrained_bc_agent(encoder: str):
+    """The end-to-end agent on an untrained BC network, on one core: what the figures time."""
     import torch
 
     from arl.config import build_plugin
-    from arl.drive.episode import make_env
-    from arl.drive.routes import route_spec
     from arl.drive.policy import PolicyAgent
 
     torch.set_num_threads(1)
-    agent = PolicyAgent(build_plugin("objectives", {"name": "bc"}, build_encoder(encoder)).eval())
+    return PolicyAgent(build_plugin("objectives", {"name": "bc"}, build_encoder(encoder)).eval())
+
+
+def model_frames_per_s(encoder: str, frames: int, seed: int = 0) -> float:
+    from arl.drive.episode import make_env
+    from arl.drive.routes import route_spec
+
+    agent = untrained_bc_agent(encoder)
     env = make_env("town01", "regular", agent.sensors)
     obs, info = env.reset(seed=seed, options={"route": route_spec("town01", 0)})
     t0 = time.perf_counter()
@@ -51,15 +57,11 @@ def standing_frames_per_s(encoder: str, frames: int, keep: bool) -> float:
     """A learned car that stands with the way clear is most of a driving table's frames:
     here the car is held still in the empty town while the agent answers every frame."""
     import numpy as np
-    import torch
 
-    from arl.config import build_plugin
     from arl.drive.episode import make_env
-    from arl.drive.policy import PolicyAgent
     from arl.drive.routes import route_spec
 
-    torch.set_num_threads(1)
-    agent = PolicyAgent(build_plugin("objectives", {"name": "bc"}, build_encoder(encoder)).eval())
+    agent = untrained_bc_agent(encoder)
     if not keep:
         agent.answer.get = lambda obs, answer: answer()
     env = make_env("town01", "empty", agent.sensors)
