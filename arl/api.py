@@ -16,7 +16,16 @@ torch import, and ``from arl.api import Objective`` no simulator.
   (the paper's PID controller on the four built-in affordances)
 - configs and errors: ``build_plugin``, ``check_keys``, ``accepted_parameters``,
   ``registry``, ``ConfigError``, ``DatasetError``, ``PluginError``
-- scene constants: ``WEATHERS``, ``TRAIN_WEATHERS``, ``NEW_WEATHERS``, ``COMMANDS``
+- the shared words (arl.words): ``WEATHERS``, ``TRAIN_WEATHERS``, ``NEW_WEATHERS``, ``TRAFFIC``,
+  ``COMMANDS``, ``ACTION_KEYS``, ``AFFORDANCES``, ``BINARY_AFFORDANCES``
+- studies (what the study scripts in tools/ drive and read; they import arl.api only):
+  driving outside arl-drive: ``make_env``, ``run_episode``, ``route_spec``, ``build_agent``,
+  ``controller_config`` (the committed affordance controller, conf/agent/affordances.yaml),
+  ``Condition``, ``episode_seed``, ``run_conditions``, ``summarise``; data:
+  ``dataset_samples`` (every sample's meta.json, no image decoded), ``ShardDataModule``,
+  ``STANDING_MPS`` (a car slower stands still); probing: ``f1_positive``, ``plugin_config``
+  (a plugin's config as the stages compose it); pictures: ``contact_sheet``,
+  ``world_frames``, ``fixture_frames``, ``episode_gif``; ``bar`` (a progress bar on stderr)
 """
 
 from __future__ import annotations
@@ -33,15 +42,26 @@ _WHERE = {
     "Column": "arl.report.table",
     "Sensor": "arl.sim.sensor", "SensorSpec": "arl.sim.sensor", "CENTRAL": "arl.sim.sensor",
     "Camera": "arl.sim.camera",
-    "StaticScene": "arl.sim.scene", "FrameState": "arl.sim.scene", "WEATHERS": "arl.sim.scene",
-    "TRAIN_WEATHERS": "arl.sim.scene", "NEW_WEATHERS": "arl.sim.scene",
+    "StaticScene": "arl.sim.scene", "FrameState": "arl.sim.scene", "WEATHERS": "arl.words",
+    "TRAIN_WEATHERS": "arl.words", "NEW_WEATHERS": "arl.words",
     "TownSpec": "arl.sim.road.spec", "Palette": "arl.sim.render.palette", "generate": "arl.sim.towns",
     "Agent": "arl.drive.agent", "PolicyAgent": "arl.drive.policy", "AffordanceModel": "arl.probe.model",
     "AffordanceController": "arl.drive.controller",
     "build_plugin": "arl.config", "check_keys": "arl.config", "accepted_parameters": "arl.config",
     "ConfigError": "arl.config",
     "registry": "arl.registry", "PluginError": "arl.registry",
-    "DatasetError": "arl.data.format", "COMMANDS": "arl.data.format",
+    "DatasetError": "arl.data.format", "COMMANDS": "arl.words",
+    "TRAFFIC": "arl.words", "ACTION_KEYS": "arl.words", "AFFORDANCES": "arl.words", "BINARY_AFFORDANCES": "arl.words",
+    # studies
+    "make_env": "arl.drive.episode", "run_episode": "arl.drive.episode", "route_spec": "arl.drive.routes",
+    "build_agent": "arl.drive.agent", "controller_config": "arl.plugins.agents.affordances",
+    "Condition": "arl.drive.benchmark", "episode_seed": "arl.drive.benchmark", "run_conditions": "arl.drive.benchmark",
+    "summarise": "arl.drive.results",
+    "dataset_samples": "arl.data.scan", "ShardDataModule": "arl.data.datamodule", "STANDING_MPS": "arl.data.format",
+    "f1_positive": "arl.probe.affordance", "plugin_config": "arl.testing.compose",
+    "contact_sheet": "arl.sim.render.sheet", "world_frames": "arl.sim.render.sheet",
+    "fixture_frames": "arl.sim.render.sheet", "episode_gif": "arl.sim.render.sheet",
+    "bar": "arl.progress",
 }
 
 __all__ = sorted(_WHERE)

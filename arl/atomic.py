@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import tempfile
 import time
 from pathlib import Path
 from typing import Iterator
@@ -75,7 +76,7 @@ def write_bytes(path: str | Path, data: bytes, **kw) -> None:
 def save_torch(obj, path: str | Path, **kw) -> None:
     """``torch.save`` through a Python file, whose failed writes are ``OSError``s (ENOSPC,
     EIO): given a path, torch writes in C++ and reports them as a bare RuntimeError."""
-    import torch
+    import torch  # lazy: torch, for the callers that save tensors only
 
     with atomic_path(path, **kw) as tmp, open(tmp, "wb") as fh:
         try:
@@ -92,8 +93,6 @@ def save_torch(obj, path: str | Path, **kw) -> None:
 def check_writable(folder: str | Path, what: str = "files") -> None:
     """Creates ``folder`` if need be and writes (then removes) a file in it, so that a
     stage that will write there later fails now, with one line, not after hours of work."""
-    import tempfile
-
     folder = Path(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -120,7 +119,7 @@ def _holder(fd: int) -> str:
 def holder(folder: str | Path) -> str | None:
     """The pid of the writer that holds ``folder`` (``exclusive``), or None: a run that
     comes second checks it before it writes even its run-folder files."""
-    import fcntl
+    import fcntl  # lazy: POSIX only
 
     try:
         fd = os.open(Path(folder) / LOCK_NAME, os.O_RDONLY)
@@ -143,7 +142,7 @@ def exclusive(folder: str | Path, who: str, error: type[Exception] = WriteError)
     released by the kernel however the holder ends, kill -9 included, so that a stale
     lock never blocks a resumed run. The file goes on leaving; a writer that opened it
     just before then locks a removed file, sees so and takes the new one."""
-    import fcntl
+    import fcntl  # lazy: POSIX only
 
     path = Path(folder) / LOCK_NAME
     while True:

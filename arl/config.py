@@ -4,14 +4,22 @@ A config key that no parameter takes is an error here, never silently ignored: a
 mistyped ``objective.speed_wieght`` must not train with the default. A value of another
 type than the parameter's annotation is one too (``encoder.width: must be a whole
 number, not 'wide'``), as are those of the sections Hydra instantiates (``_target_``).
+
+The type hints of a signature are read as config values here too (``fits``, ``describe``,
+at the end): the stage schemas (arl.schema) use them as well, and import them from here.
 """
 
 from __future__ import annotations
 
+import collections.abc
+import dataclasses
 import difflib
 import inspect
+import types
+import typing
+from importlib.resources import files
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, Union, get_args, get_origin
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -51,8 +59,6 @@ def parameter_hints(cls) -> dict[str, Any]:
     An unannotated parameter (``hidden=64``) is taken to be of its default's type where
     that is a config scalar: else ``objective.hidden=abc`` would reach the constructor,
     and fail there as a traceback after the run folder is made."""
-    import typing
-
     hints: dict[str, Any] = {}
     for klass in inspect.getmro(cls):
         init = klass.__dict__.get("__init__")
@@ -76,9 +82,7 @@ def check_types(cls, params: dict, prefix: str) -> None:
     """Each value of ``params`` of the type ``cls``'s signature annotates, or one line
     naming ``prefix + key``, the value and the type: ``trainer.max_steps: must be a whole
     number, not 'abc'``. Parameters with neither an annotation nor a scalar default, and
-    classes no config value can be (arl.schema.hints), are left to ``cls``."""
-    from arl.schema.hints import describe, fits
-
+    classes no config value can be (``fits``), are left to ``cls``."""
     hints = parameter_hints(cls)
     for key, value in params.items():
         if key in hints and not fits(value, hints[key]):
@@ -133,7 +137,7 @@ def check_parameters(cls, params: dict, prefix: str, origin: str, hidden: set[st
 def _config_named(kind: str) -> str:
     """'the config objective/foo.yaml of package my_pkg.conf (distribution 'my-pkg') ',
     when a Hydra app chose it; '' otherwise."""
-    from hydra.core.hydra_config import HydraConfig
+    from hydra.core.hydra_config import HydraConfig  # lazy: hydra takes 0.5 s; import arl loads this module
 
     if not HydraConfig.initialized():
         return ""
@@ -146,8 +150,6 @@ def _config_named(kind: str) -> str:
 def config_origin(group_dir: str, option: str) -> str:
     """Which config folder holds ``<group_dir>/<option>.yaml``: arl's own, or the
     package (and distribution) of an ``arl.conf`` entry point."""
-    from importlib.resources import files
-
     if (Path(conf_dir()) / group_dir / f"{option}.yaml").exists():
         return "of arl"
     conf = registry("conf")
@@ -168,7 +170,7 @@ INSTANTIATE_KEYS = ("_target_", "_partial_", "_recursive_", "_convert_", "_args_
 def check_target(section: DictConfig | dict, prefix: str) -> None:
     """A section Hydra instantiates (``_target_: lightning.pytorch.loggers.CSVLogger``):
     its class imports, and each key is a parameter of it of the annotated type."""
-    from hydra.utils import get_class
+    from hydra.utils import get_class  # lazy, as HydraConfig above
 
     params = to_kwargs(section)
     target = params.get("_target_")
@@ -196,3 +198,94 @@ def _choices(prefix: str, name: str, allowed, what: str) -> str:
     if close:
         return f"did you mean {prefix}{close[0]}?"
     return f"{what}: {', '.join(sorted(allowed))}"
+
+
+# Python type hints read as config values: whether a value fits one, and what one asks
+# for in the words the error messages use ("a whole number", "true or false").
+#
+# A config holds only null, booleans, numbers, strings, lists and mappings, so a hint
+# naming another class (a Path, an Accelerator, a timedelta) cannot be judged from a
+# config value: the value fits it, and the class that takes it judges it.
+
+SEQUENCES = (list, tuple, collections.abc.Sequence, collections.abc.Iterable, collections.abc.Collection)
+MAPPINGS = (dict, collections.abc.Mapping, collections.abc.MutableMapping)
+WORDS = {bool: "true or false", int: "a whole number", float: "a number", str: "a string"}
+PLURALS = {bool: "booleans", int: "whole numbers", float: "numbers", str: "strings"}
+
+
+def options(hint) -> tuple:
+    """The members of a Union (``X | Y``, ``Optional[X]``), or the hint alone."""
+    if get_origin(hint) in (Union, types.UnionType):
+        return get_args(hint)
+    return (hint,)
+
+
+def is_optional(hint) -> bool:
+    return type(None) in options(hint)
+
+
+def fits(value, hint) -> bool:
+    """Whether a config value can be given where ``hint`` is annotated."""
+    if hint is Any or hint is object or isinstance(hint, (str, typing.ForwardRef)):
+        return True
+    if hint is None or hint is type(None):
+        return value is None
+    origin, args = get_origin(hint), get_args(hint)
+    if origin in (Union, types.UnionType):
+        return any(fits(value, a) for a in args)
+    if origin is Literal:
+        return any(value == a and type(value) is type(a) for a in args)
+    if hint is bool:
+        return isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if hint is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if hint is str:
+        return isinstance(value, str)
+    container = origin or hint
+    if container in SEQUENCES:
+        if not isinstance(value, (list, tuple)):
+            return False
+        if container is tuple and args and Ellipsis not in args:
+            return len(value) == len(args) and all(fits(v, a) for v, a in zip(value, args))
+        items = [a for a in args if a is not Ellipsis]
+        return all(fits(v, items[0]) for v in value) if items else True
+    if container in MAPPINGS or dataclasses.is_dataclass(hint):
+        if not isinstance(value, dict):
+            return False
+        return all(fits(v, args[1]) for v in value.values()) if len(args) == 2 else True
+    return True  # a class no config value is: its own constructor judges
+
+
+def describe(hint) -> str:
+    """What ``hint`` asks for: 'a whole number or null', 'one of auto, never', 'a list of strings'."""
+    words, literals = [], []
+    for h in options(hint):
+        if get_origin(h) is Literal:
+            literals += [str(a) for a in get_args(h)]
+        elif h is not type(None):
+            words.append(_one(h))
+    if literals:  # 16 and '16' read the same in a message
+        words.insert(0, f"one of {', '.join(dict.fromkeys(literals))}")
+    if "a number" in words and "a whole number" in words:
+        words.remove("a whole number")
+    if is_optional(hint):
+        words.append("null")
+    words = list(dict.fromkeys(words))
+    return " or ".join(words) if words else "any value"
+
+
+def _one(hint) -> str:
+    if hint is Any or hint is object or isinstance(hint, (str, typing.ForwardRef)):
+        return "any value"
+    if hint in WORDS:
+        return WORDS[hint]
+    origin, args = get_origin(hint), get_args(hint)
+    container = origin or hint
+    if container in SEQUENCES:
+        items = [a for a in args if a is not Ellipsis]
+        return f"a list of {PLURALS[items[0]]}" if items and items[0] in PLURALS else "a list"
+    if container in MAPPINGS or dataclasses.is_dataclass(hint):
+        return "a mapping"
+    return f"a {getattr(hint, '__name__', str(hint))}"

@@ -11,7 +11,7 @@ import sys
 
 def bar(iterable=None, *, total=None, desc: str | None = None, unit: str = "it", enabled: bool | None = None,
         **kw):
-    from tqdm import tqdm
+    from tqdm import tqdm  # lazy: the bottom layer imports no third-party module until a bar is drawn
 
     return tqdm(iterable, total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True,
                 disable=None if enabled is None else not enabled, **kw)

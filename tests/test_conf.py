@@ -9,7 +9,7 @@ import pytest
 from arl.config import ConfigError
 
 from cli_helpers import run_cli
-from arl.testing.stages import STAGE_CHECKS, check_stage, compose_stage, group_options, stage_config, stage_groups
+from arl.testing.compose import STAGE_CHECKS, check_stage, compose_stage, group_options, stage_config, stage_groups
 
 #: what each stage needs from the command line (its ``???`` keys)
 GIVEN = {"probe": ["encoder_ckpt=RUN/encoder.pt", "data.train=LABELLED", "data.test=TEST"], "report": ["runs=RUNS"]}

@@ -10,7 +10,7 @@ import torch
 import arl.cli.app  # noqa: F401  (its Hydra override handling, as under the console scripts)
 from arl.cli.quiet import quiet
 from arl.config import ConfigError, check_parameters, check_types
-from arl.testing.stages import stage_config
+from arl.testing.compose import stage_config
 from tests.cli_helpers import run_cli
 
 
@@ -94,7 +94,7 @@ def test_status_takes_the_scale_of_the_folder_and_says_done(tmp_path, capsys):
 def test_a_skipped_row_is_logged_once(tmp_path, caplog):
     from arl.experiment.run import check_recipe, queue
     from arl.experiment.runner import Runner
-    from arl.testing.stages import compose_stage
+    from arl.testing.compose import compose_stage
 
     cfg = check_recipe(compose_stage("reproduce", "recipe=table1_linear_probe", "scale=cpu",
                                      f"out_dir={tmp_path / 'x'}", f"dataset_dir={tmp_path / 'data'}",

@@ -15,7 +15,7 @@ import torch
 from arl.cli.errors import check_run_folder, one_line
 from arl.config import ConfigError, build_plugin
 from arl.nn.load import load_encoder
-from arl.testing.stages import stage_config
+from arl.testing.compose import stage_config
 from arl.train.export import save_encoder
 from arl.train.run import check_config
 

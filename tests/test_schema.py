@@ -4,9 +4,8 @@ the value, checked before a stage writes anything, and a typed config keeps its 
 import pytest
 from omegaconf import OmegaConf
 
-from arl.config import ConfigError, check_types
-from arl.schema.hints import describe, fits
-from arl.testing.stages import check_stage, compose_stage, stage_config
+from arl.config import ConfigError, check_types, describe, fits
+from arl.testing.compose import check_stage, compose_stage, stage_config
 
 GIVEN = {"train": ["data.train=DATA"], "report": ["runs=RUNS"],
          "probe": ["encoder_ckpt=RUN/encoder.pt", "data.train=LABELLED", "data.test=TEST"]}

@@ -13,8 +13,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from arl.sim.render import sheet  # noqa: E402
-from arl.sim.scene import WEATHERS  # noqa: E402
+from arl.api import WEATHERS, contact_sheet, episode_gif, fixture_frames, world_frames  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -32,19 +31,17 @@ def main(argv=None) -> int:
     real = not args.fixture
     if real:
         try:
-            import arl.sim.world  # noqa: F401
+            towns = [world_frames(t, tuple(args.steps)) for t in args.towns]
         except ImportError as exc:
             print(f"world not available ({exc}); using the fixture town")
             real = False
-    if real:
-        towns = [sheet.world_frames(t, tuple(args.steps)) for t in args.towns]
-    else:
-        towns = [sheet.fixture_frames(style, len(args.steps)) for style in args.towns]
+    if not real:
+        towns = [fixture_frames(style, len(args.steps)) for style in args.towns]
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    sheet.contact_sheet(towns, tuple(args.weathers), args.scale).save(args.out)
+    contact_sheet(towns, tuple(args.weathers), args.scale).save(args.out)
     print(f"wrote {args.out}")
     if args.gif and real:
-        n = sheet.episode_gif(args.gif, town=args.towns[0], scale=args.scale)
+        n = episode_gif(args.gif, town=args.towns[0], scale=args.scale)
         print(f"wrote {args.gif} ({n} frames)")
     return 0
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arl.data.format import BINARY_AFFORDANCES as BINARY, STANDING_MPS
+from arl.api import BINARY_AFFORDANCES as BINARY, STANDING_MPS
 
 MOVING_MS = 5.0    # the speed told to the model on a standing frame, to ask whether the image alone stops it
 BEFORE_S = 2.0     # a red light crossed: was it predicted in these seconds before the line?
@@ -33,12 +33,8 @@ def diagnose(model: str, town: str, traffic: str, weather: str, routes: int, max
              max_steps: int | None) -> list[dict]:
     """Per route: the outcome, the frames it stood still and what held it there, and for
     each red light crossed whether the model saw it."""
-    from arl.drive.agent import build_agent
-    from arl.drive.benchmark import Condition
-    from arl.drive.episode import make_env, run_episode
-    from arl.drive.routes import route_spec
-    from arl.sim.sensor import CENTRAL
-    from arl.plugins.agents.affordances import controller_config
+    # the driving stack (torch, the agent) loads only to drive, so that --help is quick
+    from arl.api import CENTRAL, Condition, build_agent, controller_config, make_env, route_spec, run_episode
 
     env = make_env(town, traffic, ["central"], max_steps)
     before = int(round(BEFORE_S / env.unwrapped.world.dt))

@@ -23,13 +23,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from arl.config import build_plugin
-from arl.data.datamodule import ShardDataModule
-from arl.probe.affordance import f1_positive
-from arl.testing.stages import plugin_config
-from arl.progress import bar
-
-HAZARDS = ("pedestrian_hazard", "vehicle_hazard", "red_light")
+from arl.api import BINARY_AFFORDANCES as HAZARDS, ShardDataModule, bar, build_plugin, f1_positive, plugin_config
 
 
 def hazard_labels(batch: dict) -> torch.Tensor:

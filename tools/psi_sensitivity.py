@@ -28,8 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from arl.plugins.agents.affordances import controller_config
-from arl.registry import registry
+from arl.api import (build_agent, controller_config, episode_seed, make_env, registry, route_spec, run_episode,
+                     summarise)
 
 AffordanceAgent = registry("agents").get("affordances")
 
@@ -61,11 +61,6 @@ class PerturbedPsiAgent(AffordanceAgent):
 def model_errors(models: list[str], town: str, traffic: str, routes: int, max_route_m: float | None,
                  seconds: float = 3.0) -> list[dict]:
     """Per run and route: predicted minus true psi (degrees) while the model drives."""
-    from arl.drive.agent import build_agent
-    from arl.drive.benchmark import episode_seed
-    from arl.drive.episode import make_env, run_episode
-    from arl.drive.routes import route_spec
-
     base = controller_config()
     env = make_env(town, traffic, ["central"], None)
     first_frames = int(round(seconds / env.unwrapped.world.dt))
@@ -112,11 +107,6 @@ def perturbed_driving(town: str, traffic: str, routes: int, max_route_m: float |
     """Per perturbation of GRID: the benchmark's summary and the car's lane offset (m, > 0
     right of the centre line; the mean over moving frames, and the largest)."""
     from tqdm import tqdm
-
-    from arl.drive.benchmark import episode_seed
-    from arl.drive.episode import make_env, run_episode
-    from arl.drive.results import summarise
-    from arl.drive.routes import route_spec
 
     agent_cfg = {k: v for k, v in controller_config().items() if k != "name"}
     env = make_env(town, traffic, [], None)

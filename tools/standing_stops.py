@@ -14,8 +14,7 @@ import argparse
 from collections.abc import Iterable
 from pathlib import Path
 
-from arl.data.format import BINARY_AFFORDANCES, STANDING_MPS
-from arl.data.scan import dataset_samples
+from arl.api import BINARY_AFFORDANCES, STANDING_MPS, dataset_samples
 
 
 def count(metas: Iterable[dict]) -> dict[str, dict[str, int]]:

@@ -19,6 +19,8 @@ import json
 import time
 from pathlib import Path
 
+from arl.api import Condition, run_conditions, summarise
+
 BASE = {"name": "affordances", "affordances": "ground_truth", "model_ckpt": None,
         "longitudinal": {"kp": 0.1, "ki": 0.05, "kd": 0.0, "i_limit": 2.0},
         "overspeed_kmh": 2.0, "overspeed_brake": 0.3}
@@ -39,9 +41,6 @@ def candidate(lateral: str, target: float, turn: float | None) -> dict:
 
 
 def main() -> None:
-    from arl.drive.benchmark import Condition, run_conditions
-    from arl.drive.results import summarise
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--routes", type=int, default=25)
     ap.add_argument("--workers", type=int, default=2)

@@ -10,6 +10,7 @@ import statistics
 import tempfile
 from pathlib import Path
 
+from arl.bench.sim import run_sim_bench
 from arl.config import conf_dir
 from arl.data.format import read_manifest
 
@@ -32,8 +33,6 @@ def _collect(out: Path, workers: int, episodes: int, frames: int) -> float:
 
 
 def run(repeats: int = 3, episodes: int = 4, frames: int = 300):
-    from arl.sim.bench import run_sim_bench
-
     sim = statistics.median(run_sim_bench("town01", "regular", ("central", "left", "right"), frames=frames * 2,
                                           seed=r)["frames_per_s"] for r in range(repeats))
     yield {"name": "collect_sim_reference", "town": "town01", "traffic": "regular", "cameras": 3,

@@ -96,7 +96,7 @@ def _window_rates(batches, device: torch.device, decode: str, warmup: int, windo
                   on_error: str = "raise") -> list[float]:
     """Images/s per window of ``per_window`` batches, after ``warmup`` batches (the
     workers' start, their first shuffle buffers and the prefetched queue)."""
-    from arl.bench.steps import images_in, synchronize
+    from arl.bench.windows import images_in, synchronize
     from arl.data.jpeg import decode_batch
 
     rates, count, t0 = [], 0, None
@@ -173,7 +173,7 @@ def device_decode(data: str, batch_size: int = 120, repeats: int = 5):
 
 
 def _device_decode_rates(data: str, batch_size: int, repeats: int, device: torch.device) -> dict:
-    from arl.bench.steps import synchronize
+    from arl.bench.windows import synchronize
     from arl.data.jpeg import decode_batch, pack
 
     urls, _ = shard_urls(Path(data), read_manifest(data))

@@ -9,7 +9,7 @@ Adam step in a plain loop, on batches already on the device), timed in the same 
   its own, reading the shards with its loader, for every objective, precision, compile
   mode and decode place asked for (the framework's and the loader's overhead together).
 
-Throughput is timed in windows of steps (``arl.bench.steps``); images are those the
+Throughput is timed in windows of steps (``arl.bench.windows``); images are those the
 encoder sees (a pair counts two).
 """
 
@@ -32,7 +32,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import open_dict
 
 from arl.bench.commands import failure, run_logged
-from arl.bench.steps import StepWindows, Windows, images_in
+from arl.bench.windows import StepWindows, Windows, images_in
 from arl.config import build_plugin, conf_dir
 from arl.nn.compile import compile_encoder, compile_mode
 from arl.sim.sensor import CENTRAL, sensor_spec
@@ -173,7 +173,7 @@ def arl_train_run(data: str, overrides: list[str], windows: Windows, run_dir: Pa
     timer = run_dir / "step_windows.json"
     args = ["arl-train", *overrides, f"data.train={data}", f"out_dir={run_dir}",
             f"trainer.max_steps={windows.total_steps + 1}", "callbacks.checkpoint.every_n_train_steps=1000000",
-            "+callbacks.step_timer._target_=arl.bench.steps.StepWindows", f"+callbacks.step_timer.path={timer}",
+            "+callbacks.step_timer._target_=arl.bench.windows.StepWindows", f"+callbacks.step_timer.path={timer}",
             f"+callbacks.step_timer.warmup={windows.warmup}", f"+callbacks.step_timer.windows={windows.windows}",
             f"+callbacks.step_timer.steps_per_window={windows.steps_per_window}"]
     seconds = run_logged(args, run_dir / "arl-train.log")

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
+from pathlib import Path
 
 from arl.atomic import WriteError
 from arl.config import ConfigError
@@ -44,9 +46,6 @@ def check_run_folder(folder: str) -> None:
     """Stop with one line when the run folder ``folder`` (``out_dir``, as given or by
     default) cannot be created: Hydra makes it before any stage code runs and reports a
     failure there as a traceback."""
-    import os
-    from pathlib import Path
-
     path = Path(folder).expanduser().absolute()
     probe = path
     while not probe.exists() and probe != probe.parent:

@@ -8,15 +8,19 @@ and the status must leave the folder as it is.
 import sys
 from pathlib import Path
 
+from hydra import compose, initialize_config_dir
+from hydra.errors import HydraException
+from omegaconf import OmegaConf
+
 from arl.cli.app import stage_main
+from arl.cli.errors import friendly_errors
+from arl.config import ConfigError, conf_dir
+from arl.experiment.run import run
 
 _app = stage_main("reproduce", "arl.experiment.run:run")
 
 
 def _status(argv: list[str]) -> None:
-    from arl.cli.errors import friendly_errors
-    from arl.experiment.run import run
-
     with friendly_errors():
         cfg = _compose(argv)
         if not any(arg.lstrip("+").startswith("scale=") for arg in argv):
@@ -25,11 +29,6 @@ def _status(argv: list[str]) -> None:
 
 
 def _compose(argv: list[str]):
-    from hydra import compose, initialize_config_dir
-    from hydra.errors import HydraException
-
-    from arl.config import ConfigError, conf_dir
-
     try:
         with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
             return compose("reproduce", overrides=argv)
@@ -41,10 +40,6 @@ def _scale_of_folder(argv: list[str], default):
     """The config at the scale whose experiment folder exists (its ``config.yaml`` says
     which scale made it), when no ``scale=`` is given: the default scale (mini) is
     seldom the one a folder was run at. Which scale was taken, and why, goes to stderr."""
-    from omegaconf import OmegaConf
-
-    from arl.config import conf_dir
-
     found = []
     for scale in sorted(p.stem for p in (Path(conf_dir()) / "scale").glob("*.yaml")):
         cfg = _compose([*argv, f"scale={scale}"])

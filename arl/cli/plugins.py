@@ -76,7 +76,7 @@ def listing(groups) -> list[str]:
 
 def check(groups) -> list[str]:
     """One line per plugin that fails to import or breaks its group's contract."""
-    from arl.testing.contract import problems
+    from arl.testing.contract import problems  # lazy: listing the plugins imports nothing
 
     out = []
     for group in groups:
@@ -111,11 +111,11 @@ def test(select: str, pytest_args: list[str]) -> int:
     """The test kit on the plugins of distribution (or plugin name) ``select``; the slow
     tests only when ``pytest_args`` pick marks themselves (``-m slow``)."""
     try:
-        import pytest
+        import pytest  # lazy: an optional dependency, for --test only
     except ImportError:
         raise PluginError("arl plugins --test needs pytest (pip install pytest)") from None
-    from arl.cli.quiet import pytest_args as quiet_args
-    from arl.testing.select import selection
+    from arl.cli.quiet import pytest_args as quiet_args  # lazy, as pytest
+    from arl.testing.select import selection  # lazy, as pytest
 
     selection(select)  # an unknown name is one line here, not a pytest collection error
     marks = [] if "-m" in pytest_args else ["-m", "not slow"]

@@ -7,9 +7,11 @@ depend on which process drove it or what it drove before.
 from __future__ import annotations
 
 import numpy as np
+import simplejpeg
 
 from arl.collect.spec import CollectSpec
 from arl.data.format import meta_labels
+from arl.sim.envs import TownEnv
 
 
 def episode_seed(seed: int, episode: int, restart: int = 0) -> int:
@@ -38,8 +40,6 @@ class Worker:
         key = (spec.town, spec.traffic, spec.cameras, repr(spec.sensor_params), spec.route_min_m, spec.jaywalk_rate,
                spec.lookahead_m, repr(spec.expert))
         if self._env is None or self._env_key != key:
-            from arl.sim.envs import TownEnv
-
             self._env = TownEnv(town=spec.town, traffic=spec.traffic, sensors=list(spec.cameras),
                                 sensor_params=spec.sensor_params, weather=list(spec.weathers),
                                 route_min_m=spec.route_min_m,
@@ -77,8 +77,6 @@ def drive_episode(worker: Worker, spec: CollectSpec, slot: int, restart: int, ma
     ``action`` is what the car executed; the expert's frames also keep its own action as
     ``labels.expert_action``, which differs only while steering noise is injected
     (arl.sim.ego.Expert: the corrective action that CIL trained on)."""
-    import simplejpeg
-
     env = worker.env(spec)
     episode = slot * RESTARTS + restart
     weather = spec.weather_of(slot)

@@ -14,6 +14,8 @@ import threading
 import time
 from pathlib import Path
 
+from tqdm import tqdm
+
 from arl.collect.episode import Worker, drive_slot
 from arl.collect.spec import CollectSpec
 from arl.data import tar
@@ -101,8 +103,6 @@ def _collect_in_pool(job: tuple[CollectSpec, int, str]) -> str:
 
 def collect_shards(spec: CollectSpec, shards: list[int], out: Path, workers: int, progress: bool) -> int:
     """Collect ``shards`` into ``out`` with ``workers`` processes; returns the frames driven."""
-    from tqdm import tqdm
-
     ctx = mp.get_context("spawn")
     counter = ctx.Value("q", 0)
     total = sum(len(spec.shard_episodes(s)) for s in shards) * spec.frames_per_episode

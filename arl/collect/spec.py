@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from omegaconf import DictConfig
 
 from arl.config import ConfigError, to_kwargs
-from arl.registry import registry
+from arl.registry import PluginError, registry
 from arl.schema.collect import Collect
 from arl.schema.typed import typed
 from arl.sim.scene import TRAIN_WEATHERS, weather_set
@@ -64,8 +64,6 @@ class CollectSpec:
 
 def check_town(town, traffic) -> None:
     """The town is a plugin of ``arl.towns`` and ``traffic`` one of its presets."""
-    from arl.registry import PluginError
-
     try:
         if not isinstance(town, str):
             raise PluginError(town)

@@ -21,6 +21,7 @@ from PIL import Image
 
 from arl.progress import bar
 from arl.sim.sensor import SensorSpec
+from arl.words import ACTION_KEYS
 
 from .format import DatasetError
 from .pipeline import ErrorCounter
@@ -81,7 +82,7 @@ def frame_meta(path: Path, episode: int, frame: int, fps: float, scene: dict) ->
         values[key] = float(m[key])
     return {"episode": episode, "frame": frame, "time_s": round(frame / fps, 4), **scene,
             "policy": "expert", "speed": values["forward_speed"], "command": command,
-            "action": {k: values[k] for k in ("steer", "throttle", "brake")},
+            "action": {k: values[k] for k in ACTION_KEYS},
             "affordances": {"pedestrian_hazard": int(bool(m["is_pedestrian_hazard"])),
                             "vehicle_hazard": int(bool(m["is_vehicle_hazard"])),
                             "red_light": int(bool(m["is_red_tl_hazard"])),

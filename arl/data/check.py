@@ -1,7 +1,9 @@
 """``arl data check``: every way a dataset folder can break the contract, one line each.
 
 Training reads shards lazily and would meet a bad sample hours into a run; checking a
-folder right after collection (or a copy) names all problems at once, per file.
+folder right after collection (or a copy) names all problems at once, per file. With
+thresholds, :func:`check_folder` also names what a test set lacks to measure every
+affordance (:func:`arl.data.stats.shortfalls`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from arl.progress import bar
 from .format import DatasetError, read_manifest, shard_mismatch, shard_path
 from .scan import sample_meta, shard_samples, shard_sha256
 from .sensors import dataset_sensors
+from .stats import dataset_stats, shortfalls
 from .values import is_index, value_problems
 
 
@@ -176,3 +179,31 @@ def problem_lines(problems: list[Problem], per_file: int) -> list[str]:
             lines.append(str(p))
     lines += [f"{f}: ... and {n - per_file} more problems" for f, n in shown.items() if n > per_file]
     return lines
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What ``arl data check`` says of a folder: its ``lines`` (stdout), then ``failure``
+    (stderr, and the check fails) or, when there is none, ``ok``."""
+
+    lines: list[str]
+    failure: str | None = None
+    ok: str = ""
+
+
+def check_folder(folder: str | Path, max_per_file: int = 20, min_positives: int = 0, min_positive_episodes: int = 0,
+                 min_regime_frames: int = 0, progress: bool | None = False) -> Verdict:
+    """The contract's problems of a dataset folder (at most ``max_per_file`` lines per
+    file); on a clean folder with a ``min_*`` threshold, what it lacks to measure every
+    affordance, each line naming the folder as given."""
+    problems = check_dataset(folder, progress=progress)
+    if problems:
+        return Verdict(problem_lines(problems, max_per_file), failure=f"problems: {len(problems)}")
+    m = read_manifest(folder)
+    thresholds = {"min_positives": min_positives, "min_positive_episodes": min_positive_episodes,
+                  "min_regime_frames": min_regime_frames}
+    if any(thresholds.values()):
+        short = shortfalls(dataset_stats(folder, progress=progress), **thresholds)
+        if short:
+            return Verdict([f"{folder}: {line}" for line in short], failure=f"shortfalls: {len(short)}")
+    return Verdict([], ok=f"{len(m['shards'])} shards, {m['frames']} frames: ok")

@@ -9,6 +9,7 @@ import multiprocessing
 import multiprocessing.util  # noqa: F401  (its atexit hook first, so that EXITING's runs before it)
 import os
 import random
+import signal
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -100,9 +101,6 @@ def outlive_first_sigterm(exiting, worker_id: int) -> None:
     parent ending a worker that does not stop) ends the worker at once, and so does the
     one multiprocessing sends once the parent is exiting (``exiting``): a run that an
     error ended still holds its loader, and would otherwise wait on its workers forever."""
-    import os
-    import signal
-
     def handler(signum, frame):
         if exiting.value:
             os._exit(128 + signal.SIGTERM)

@@ -9,15 +9,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from arl.words import ACTION_KEYS, AFFORDANCES, BINARY_AFFORDANCES, COMMANDS  # noqa: F401  (COMMANDS re-exported)
+
 FORMAT_NAME = "arl-shards"
 FORMAT_VERSION = 2  # 2: psi is the angle to the route point ahead; meta.json has ``labels``
 META_KEYS = ("episode", "frame", "time_s", "town", "weather", "traffic", "policy", "speed",
              "command", "action", "affordances", "collision", "labels")
-ACTION_KEYS = ("steer", "throttle", "brake")
-BINARY_AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light")
 STANDING_MPS = 0.5  # m/s: a car slower than this stands still (the tools' diagnoses of stops)
-AFFORDANCE_KEYS = BINARY_AFFORDANCES + ("relative_angle",)
-COMMANDS = ("follow", "left", "right", "straight")
 ANGLE_BINS = [round(-0.5 + 0.05 * i, 2) for i in range(21)]  # radians, for the histogram
 # psi's regimes, as the paper splits its angle error: left psi < -0.1 rad, right psi > 0.1
 REGIME_SPLIT_RAD = 0.1
@@ -99,7 +97,7 @@ def sample_key(episode: int, frame: int, prefix: str = "") -> str:
     return f"{prefix}e{episode:06d}_f{frame:06d}"
 
 
-_META_SET, _ACTION_SET, _AFFORDANCE_SET = set(META_KEYS), set(ACTION_KEYS), set(AFFORDANCE_KEYS)
+_META_SET, _ACTION_SET, _AFFORDANCE_SET = set(META_KEYS), set(ACTION_KEYS), set(AFFORDANCES)
 
 
 def regime(psi: float, split_rad: float = REGIME_SPLIT_RAD) -> str:
@@ -136,7 +134,7 @@ def missing_meta_keys(meta: dict) -> list[str]:
     if "action" in meta:
         missing += [f"action.{k}" for k in ACTION_KEYS if k not in meta["action"]]
     if "affordances" in meta:
-        missing += [f"affordances.{k}" for k in AFFORDANCE_KEYS if k not in meta["affordances"]]
+        missing += [f"affordances.{k}" for k in AFFORDANCES if k not in meta["affordances"]]
     return missing
 
 

@@ -20,9 +20,9 @@ import numpy as np
 import simplejpeg
 import torch
 
-from .format import DatasetError
+from arl.words import DECODE
 
-DECODE = ("workers", "device")
+from .format import DatasetError
 
 
 def check_decode(decode: str) -> str:
@@ -59,7 +59,7 @@ def _raw_views(batch: dict) -> dict[str, dict]:
 
 
 def _decode(images: list[torch.Tensor], device: torch.device) -> list[torch.Tensor]:
-    from torchvision.io import ImageReadMode, decode_jpeg
+    from torchvision.io import ImageReadMode, decode_jpeg  # lazy: torchvision, for decode=device only
 
     with warnings.catch_warnings():  # torchvision 0.29 deprecates its decoders for torchcodec's, once per call
         warnings.filterwarnings("ignore", category=DeprecationWarning, module="torchvision.io")

@@ -25,8 +25,11 @@ import simplejpeg
 import torch
 import webdataset as wds
 
+from arl.sim.sensor import sensor_spec
+from arl.words import COMMANDS, ON_ERROR
+
 from . import jpeg, tar
-from .format import COMMANDS, DatasetError, shard_error, shard_mismatch, shard_path
+from .format import DatasetError, shard_error, shard_mismatch, shard_path
 from .parts import Part, plan
 from .values import read_meta
 
@@ -59,14 +62,12 @@ class StreamSpec:
 
     def __post_init__(self):
         if not self.sensors:
-            from arl.sim.sensor import sensor_spec
-
             self.sensors = {cam: sensor_spec(cam) for cam in self.cameras}
 
 
 class ErrorCounter:
     def __init__(self, mode: str):
-        if mode not in ("raise", "skip"):
+        if mode not in ON_ERROR:
             raise DatasetError(f"data.on_error must be 'raise' or 'skip', not '{mode}'")
         self.mode = mode
         self.skipped = 0

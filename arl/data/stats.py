@@ -13,8 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, REGIME_SPLIT_RAD, REGIMES, STANDING_MPS, read_manifest,
-                     regime, standing_clear)
+from arl.words import BINARY_AFFORDANCES, COMMANDS
+
+from .format import ANGLE_BINS, REGIME_SPLIT_RAD, REGIMES, STANDING_MPS, read_manifest, regime, standing_clear
 from .scan import dataset_samples
 from .writer import LabelStats
 
@@ -115,7 +116,7 @@ def table(stats: DataStats) -> str:
 
 def plot(stats: DataStats, png: str | Path, title: str = "") -> None:
     """The data-distribution figure: positives, commands, angle histogram per command."""
-    import matplotlib
+    import matplotlib  # lazy: matplotlib, only for --png
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.ticker import MaxNLocator

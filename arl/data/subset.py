@@ -26,7 +26,9 @@ import numpy as np
 
 from arl.progress import bar
 
-from .format import BINARY_AFFORDANCES, DatasetError, read_manifest, shard_path, standing_clear
+from arl.words import BINARY_AFFORDANCES
+
+from .format import DatasetError, read_manifest, shard_path, standing_clear
 from .scan import dataset_samples, key_prefix, new_output_folder, sample_meta, shard_samples
 from .writer import write_manifest, write_shard
 

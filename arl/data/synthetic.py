@@ -14,7 +14,9 @@ import numpy as np
 
 from arl.sim.sensor import SensorSpec, sensor_spec
 
-from .format import COMMANDS, DatasetError
+from arl.words import COMMANDS
+
+from .format import DatasetError
 from .writer import write_manifest, write_shard
 
 H, W = 88, 200  # the paper's camera image, which these frames imitate

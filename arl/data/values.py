@@ -16,7 +16,9 @@ import math
 
 import orjson
 
-from .format import BINARY_AFFORDANCES, COMMANDS, DatasetError, missing_meta_keys
+from arl.words import BINARY_AFFORDANCES, COMMANDS
+
+from .format import DatasetError, missing_meta_keys
 
 # numbers of the contract and their closed ranges; every number must also be finite
 RANGES = {"action.steer": (-1.0, 1.0), "action.throttle": (0.0, 1.0), "action.brake": (0.0, 1.0),

@@ -20,8 +20,9 @@ from PIL import Image
 
 from arl.atomic import atomic_path, write_bytes
 
-from .format import (ANGLE_BINS, BINARY_AFFORDANCES, COMMANDS, FORMAT_NAME, FORMAT_VERSION,
-                     DatasetError, sample_key)
+from arl.words import BINARY_AFFORDANCES, COMMANDS
+
+from .format import ANGLE_BINS, FORMAT_NAME, FORMAT_VERSION, DatasetError, sample_key
 from .values import is_index, write_problem
 
 

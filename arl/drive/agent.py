@@ -31,6 +31,8 @@ import torch
 from torch.nn import functional as F
 from torch.overrides import TorchFunctionMode
 
+from arl.config import build_plugin
+
 
 @runtime_checkable
 class Agent(Protocol):
@@ -123,6 +125,4 @@ def _onednn_for_one(input, weight, bias=None, stride=1, padding=0, dilation=1, g
 
 
 def build_agent(section) -> Agent:
-    from arl.config import build_plugin
-
     return build_plugin("agents", section)

@@ -22,19 +22,22 @@ differ, an episode charged its share of each forward pass its frame was in.
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from tqdm import tqdm
 
 from arl.config import ConfigError
 from arl.drive.episode import Episode, EpisodeRun, charged, make_env
 from arl.drive.routes import route_spec
+from arl.registry import registry
 from arl.sim.labels import LOOKAHEAD_M
 from arl.sim.scene import weather_set
 from arl.sim.sensor import check_sensor_params
 from arl.sim.world import check_lookahead, resolve_town
+from arl.words import WEATHERS_PER_ROUTE
 
-WEATHERS_PER_ROUTE = ("all", "one")
 QUEUE_PER_SLOT = 2  # episodes per slot in one worker's job: a slot whose car crashes early drives on
 
 
@@ -75,8 +78,6 @@ def episode_seed(seed: int, route: int, repetition: int) -> int:
 
 
 def check_town(town: str) -> None:
-    from arl.registry import registry
-
     if town not in registry("towns"):
         raise ConfigError(f"town: '{town}' does not exist; towns: {', '.join(registry('towns').names())}")
 
@@ -99,7 +100,7 @@ class WorkerState:
 
     def agent(self, condition: Condition, slot: int = 0):
         """The condition's agent; ``slot`` k > 0: another car on the same model (``Agent.slot()``)."""
-        from arl.drive.agent import build_agent
+        from arl.drive.agent import build_agent  # lazy: torch, only once an agent drives
 
         key = (repr(condition.agent), slot)
         if key not in self.agents:
@@ -116,7 +117,7 @@ class WorkerState:
         agent = self.agent(condition, slot)
         sensors = list(agent.sensors)
         if condition.video_dir is not None:
-            from arl.drive.video import SENSORS
+            from arl.drive.video import SENSORS  # lazy: PIL, only with video=true
 
             sensors += [s for s in SENSORS if s not in sensors]
         key = (condition.town, condition.traffic, tuple(sensors), condition.max_steps, condition.lookahead_m,
@@ -132,7 +133,7 @@ class WorkerState:
 
     def drive_many(self, condition: Condition, episodes: list[tuple], batch: int = 1) -> list[Episode]:
         """The episodes in order, driven ``slots(condition, batch)`` cars at a time in lockstep."""
-        from arl.drive.agent import answer_all
+        from arl.drive.agent import answer_all  # lazy: torch, as build_agent
 
         c = condition
         n = min(self.slots(c, batch), len(episodes))
@@ -159,7 +160,7 @@ class WorkerState:
         env, agent = self.env_and_agent(c, slot)
         recorder = None
         if c.video_dir is not None:
-            from arl.drive.video import Recorder
+            from arl.drive.video import Recorder  # lazy: PIL, only with video=true
 
             recorder = Recorder(agent)
         return j, EpisodeRun(env, agent, route_spec(c.town, route, c.max_route_m), weather, seed, recorder,
@@ -179,8 +180,6 @@ _POOL_STATE: WorkerState | None = None  # set in each pool process by _init_pool
 
 
 def _init_pool_process() -> None:
-    import os
-
     global _POOL_STATE
     os.environ["OMP_NUM_THREADS"] = "1"  # one core per worker (torch reads it on import)
     _POOL_STATE = WorkerState()
@@ -216,8 +215,6 @@ def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool
 
     The busiest traffic goes first (most vehicles and walkers): its episodes are the
     slowest, and starting them early keeps every worker busy until the end."""
-    from tqdm import tqdm
-
     if workers < 1:
         raise ConfigError(f"workers: must be at least 1, not {workers}")
     if batch < 1:

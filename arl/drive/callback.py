@@ -15,6 +15,11 @@ import logging
 import lightning as L
 
 from arl.config import ConfigError
+from arl.drive.benchmark import Condition, check_condition
+from arl.drive.episode import make_env, run_episode
+from arl.drive.policy import PolicyAgent
+from arl.drive.results import summarise
+from arl.drive.routes import route_spec, select_routes
 
 log = logging.getLogger("arl.drive")
 
@@ -23,9 +28,6 @@ class DrivingEvalCallback(L.Callback):
     def __init__(self, every_n_steps: int = 5000, routes: int = 3, town: str = "town01", traffic: str = "regular",
                  weather: str = "train", max_route_m: float | None = 150.0, max_steps: int | None = None,
                  seed: int = 0):
-        from arl.drive.benchmark import Condition
-        from arl.drive.routes import select_routes
-
         if every_n_steps < 1:
             raise ConfigError(f"callbacks.driving.every_n_steps: must be at least 1, not {every_n_steps}")
         self.every_n_steps = every_n_steps
@@ -39,7 +41,6 @@ class DrivingEvalCallback(L.Callback):
         if not hasattr(pl_module, "action_head"):
             raise ConfigError(f"callbacks.driving: objective {type(pl_module).__name__} predicts no actions and "
                               f"cannot drive; use it with objective=bc (or leave callbacks=default)")
-        from arl.drive.benchmark import check_condition
 
         check_condition(self.condition)
 
@@ -56,11 +57,6 @@ class DrivingEvalCallback(L.Callback):
                  metrics["drive/red_light_rate"])
 
     def evaluate(self, pl_module) -> dict:
-        from arl.drive.episode import make_env, run_episode
-        from arl.drive.results import summarise
-        from arl.drive.routes import route_spec
-        from arl.drive.policy import PolicyAgent
-
         t = self.condition
         if self.env is None:
             self.env = make_env(t.town, t.traffic, PolicyAgent.sensors, t.max_steps)

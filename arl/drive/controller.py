@@ -26,10 +26,10 @@ from __future__ import annotations
 import numpy as np
 
 from arl.config import check_keys
+from arl.words import AFFORDANCES, BINARY_AFFORDANCES
 
-HAZARDS = ("pedestrian_hazard", "vehicle_hazard", "red_light")
 #: the affordances the controller reads, by name: the paper's four (arl's built-in plugins)
-NEEDED = (*HAZARDS, "relative_angle")
+NEEDED = AFFORDANCES
 PID_KEYS = ("kp", "ki", "kd", "i_limit")
 STANDSTILL_MS = 0.5  # below this speed the lateral integral is held
 
@@ -85,7 +85,7 @@ class AffordanceController:
         psi = float(affordances["relative_angle"])
         steer = self.lateral.step(psi, self.dt, psi if speed_ms > STANDSTILL_MS else 0.0)
         self.steer = 0.0
-        if max(int(affordances[k]) for k in HAZARDS):
+        if max(int(affordances[k]) for k in BINARY_AFFORDANCES):
             self.longitudinal.reset()  # start again from rest once the way is clear
             return np.array([0.0, 0.0, 1.0], np.float32)
         self.steer = float(np.clip(steer, -1, 1))

@@ -24,6 +24,7 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 
 from arl.data.format import STANDING_MPS
+from arl.sim.envs import TownEnv
 from arl.sim.labels import LOOKAHEAD_M
 
 OUTCOMES = ("success", "collision_vehicle", "collision_pedestrian", "collision_static", "timeout", "off_route",
@@ -65,8 +66,6 @@ def make_env(town: str, traffic: str, sensors=(), max_steps: int | None = None, 
     """``max_steps`` cuts episodes short (counted as timeouts): quick checks only;
     ``lookahead_m``: how far ahead lies the route point that psi aims at;
     ``sensor_params``: sensor name -> the parameters it is built with."""
-    from arl.sim.envs import TownEnv
-
     return TownEnv(town=town, traffic=traffic, sensors=list(sensors), sensor_params=sensor_params,
                    terminate_on_collision=True, timeout_s_per_m=TIMEOUT_S_PER_M, max_route_distance_m=OFF_ROUTE_M,
                    max_steps=max_steps, lookahead_m=lookahead_m)

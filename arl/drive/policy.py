@@ -10,7 +10,7 @@ import torch
 
 from arl.drive.agent import BatchOfOnes, LastAnswer, require_finite
 from arl.sim.sensor import CENTRAL
-from arl.sim.world import ACTION_KEYS
+from arl.words import ACTION_KEYS
 
 
 class PolicyAgent:

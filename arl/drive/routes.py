@@ -21,16 +21,18 @@ from functools import lru_cache
 import numpy as np
 
 from arl.config import ConfigError
+from arl.sim.ego import plan_route
+from arl.sim.road.graph import lane_distances
+from arl.sim.towns import roadmap
+from arl.sim.world import resolve_town
+from arl.words import ROUTES_PER_TOWN
 
-ROUTES_PER_TOWN = 25
 MIN_FRACTION = 0.7
 ROUTE_SEED = 2020  # the paper's year; changing it changes every benchmark number
 
 
 def diameter_m(rm) -> float:
     """Longest shortest route from a lane's start to a lane's middle (one Dijkstra per lane)."""
-    from arl.sim.road.graph import lane_distances
-
     plen = rm.paths.length
     road = [int(x) for x in np.nonzero(~rm.is_connector)[0]]
     longest = 0.0
@@ -43,10 +45,6 @@ def diameter_m(rm) -> float:
 @lru_cache(maxsize=8)
 def town_routes(town: str) -> tuple[tuple[int, float, int, float], ...]:
     """(start lane, start s, goal lane, length m) of the town's 25 routes."""
-    from arl.sim.ego import plan_route
-    from arl.sim.towns import roadmap
-    from arl.sim.world import resolve_town
-
     rm = roadmap(resolve_town(town))
     longest = diameter_m(rm)
     need = MIN_FRACTION * longest
@@ -87,9 +85,6 @@ def route_spec(town: str, index: int, max_route_m: float | None = None) -> tuple
     lane, s0, goal, _ = town_routes(town)[index]
     if max_route_m is None:
         return lane, s0, goal
-    from arl.sim.ego import plan_route
-    from arl.sim.towns import roadmap
-    from arl.sim.world import resolve_town
 
     rm = roadmap(resolve_town(town))
     route = plan_route(rm, lane, s0, np.random.default_rng(0), 0.0, goal)

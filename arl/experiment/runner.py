@@ -23,6 +23,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from tqdm import tqdm
+from tqdm.contrib.logging import logging_redirect_tqdm
+
 from arl.config import ConfigError
 from arl.experiment.estimate import Estimates, Size, duration, stage_records, stage_size
 from arl.experiment.status import Lock
@@ -94,8 +97,6 @@ class _Display:
     draws the line (and keeps log lines above it); the text is composed here."""
 
     def __init__(self):
-        from tqdm import tqdm
-
         self.bar = tqdm(total=1, file=sys.stderr, disable=None, dynamic_ncols=True, bar_format="{desc}")
         self.enabled = not self.bar.disable
         self.t0, self.shown_at = time.perf_counter(), 0.0
@@ -135,8 +136,6 @@ class Runner:
             self._record(i, stage)
 
     def run(self, summary: Summary) -> None:
-        from tqdm.contrib.logging import logging_redirect_tqdm
-
         sizes = [stage_size(s.name, s.cmd) for s in self.stages]
         estimates = Estimates(stage_records(self.out, summary.data["scale"]))
         expected = [estimates.seconds(s.name, z) for s, z in zip(self.stages, sizes)]

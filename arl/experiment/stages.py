@@ -11,6 +11,7 @@ from pathlib import Path
 
 from arl.config import ConfigError
 from arl.experiment.runner import Runner
+from arl.report.probes import INPUTS_SUFFIX, labelled_row
 
 log = logging.getLogger("arl.experiment")
 
@@ -158,23 +159,13 @@ def probe_folder(cfg, name: str, encoder_seed: int) -> Path:
     return folder / f"encoder_seed{encoder_seed}" if len(pretrain_seeds(cfg)) > 1 else folder
 
 
-def labels_name(labels: str) -> str:
-    """A labelled set's name in tables and findings: ``half_hour`` reads "half hour labels"."""
-    return f"{labels.replace('_', ' ')} labels"
-
-
-def labelled_row(labels: str, row: str) -> str:
-    """A row's name in a table with several labelled sets: "half hour labels, 20 h data"."""
-    return f"{labels_name(labels)}, {row}"
-
-
 def _finetune(scale, mode: str, inputs: str) -> list[str]:
     """The scale's measures against the inertia problem, for a fine-tuning: speed dropout
     only where the heads see the speed (arl-probe refuses it elsewhere)."""
     if mode != "finetune":
         return []
     f = scale.finetune
-    args = [f"speed_loss={f.speed_loss}", f"augment.name={f.augment}"]
+    args = [f"speed_loss={f.speed_loss}", f"augment.name={f.augment}", f"balance={f.balance}"]
     return [*args, f"speed_dropout={f.speed_dropout}"] if inputs == "joint" else args
 
 
@@ -184,8 +175,6 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
     encoders' seeds and the probe seeds in subfolders. ``probe.inputs`` (default joint,
     the paper's) may add the image-only control, whose rows arl-report names
     "... (image only)"."""
-    from arl.report.probes import INPUTS_SUFFIX
-
     s, p = cfg.scale, cfg.probe
     several = len(pretrain_seeds(cfg)) > 1
     inputs = p.get("inputs") or ["joint"]

@@ -10,7 +10,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-COMMANDS = ("follow", "left", "right", "straight")
+from arl.words import COMMANDS
+
 SPEED_SCALE = 12.0  # m/s; the original divided the forward speed by 12
 DRY_RUN_SIZE = (88, 200)  # any image a trunk takes has the same channels per stage
 

@@ -13,18 +13,17 @@ import torch
 
 from arl.config import ConfigError
 from arl.nn.encoder import Encoder
-
-ACTION = ("steer", "throttle", "brake")
+from arl.words import ACTION_KEYS
 
 
 def check_action_weights(weights) -> tuple[float, ...]:
     """``objective.action_weights``: one number >= 0 per action column, not all zero (the
     loss would then train nothing), or a one-line error naming the value."""
     values = list(weights) if isinstance(weights, (list, tuple)) else weights
-    ok = isinstance(values, list) and len(values) == len(ACTION)
+    ok = isinstance(values, list) and len(values) == len(ACTION_KEYS)
     if not (ok and all(_number(v) and v >= 0 for v in values) and any(values)):
-        raise ConfigError(f"objective.action_weights: must be {len(ACTION)} numbers >= 0, not all 0 "
-                          f"({', '.join(ACTION)}), not {values!r}")
+        raise ConfigError(f"objective.action_weights: must be {len(ACTION_KEYS)} numbers >= 0, not all 0 "
+                          f"({', '.join(ACTION_KEYS)}), not {values!r}")
     return tuple(float(v) for v in values)
 
 

@@ -15,7 +15,9 @@ from torch.nn import functional as F
 from arl.config import ConfigError
 from arl.data.datamodule import ShardDataModule
 from arl.nn.load import load_encoder
+from arl.probe.run import describe_encoder
 from arl.progress import bar
+from arl.report.probes import row_label
 
 
 def attention(encoder, images: torch.Tensor, stage: str = "layer3") -> torch.Tensor:
@@ -46,7 +48,7 @@ def sheet(encoder_ckpts: list[str], data: str, out: str, frames: int = 6, stage:
           labels: list[str] | None = None, cmap: str = "inferno", alpha: float = 0.55,
           progress: bool | None = False) -> Path:
     """One row of input frames, then one row of overlays per encoder; written as PNG."""
-    import matplotlib
+    import matplotlib  # lazy: matplotlib, only when a sheet is drawn
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -79,7 +81,4 @@ def sheet(encoder_ckpts: list[str], data: str, out: str, frames: int = 6, stage:
 
 
 def _label(ckpt: str) -> str:
-    from arl.probe.run import describe_encoder
-    from arl.report.probes import row_label
-
     return row_label(describe_encoder(ckpt)["label"])

@@ -24,7 +24,7 @@ from __future__ import annotations
 import torch
 from torchvision.transforms.v2 import functional as TF
 
-AUGMENTS = ("none", "photometric")
+from arl.words import AUGMENTS  # noqa: F401  (re-exported)
 
 
 def uniform_factors(n: int, strength: float, generator: torch.Generator, device) -> torch.Tensor:

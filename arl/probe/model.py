@@ -15,22 +15,19 @@ from torch import nn
 
 from arl.atomic import save_torch
 from arl.config import ConfigError, build_plugin
-from arl.data.format import COMMANDS
-from arl.registry import registry
+from arl.registry import PluginError, registry
+from arl.words import COMMANDS, INPUTS, PROBE_MODES
 
 WEIGHTS, SPEC = "affordance_model.pt", "affordance_model.yaml"
-# what the heads see: the encoder's z of image, speed and command (the paper); the image
-# features alone (a control: how much of a score the measurements give away); or z with
-# the speed held at 0, so image and command only (a control for stops learnt from the
+# INPUTS, what the heads see: the encoder's z of image, speed and command (the paper); the
+# image features alone (a control: how much of a score the measurements give away); or z
+# with the speed held at 0, so image and command only (a control for stops learnt from the
 # car's own speed, which can hold a fine-tuned car at its spawn point)
-INPUTS = ("joint", "image", "no_speed")
 
 
 def affordances_by_name(names) -> list:
     """The affordance plugins of these names; one named otherwise is refused (heads,
     metrics and saved models go by the name)."""
-    from arl.registry import PluginError
-
     out = []
     for name in names:
         aff = registry("affordances").get(name)
@@ -66,8 +63,8 @@ class AffordanceModel(nn.Module):
 
     def __init__(self, encoder: nn.Module, encoder_spec: dict, affordances: list, mode: str, inputs: str = "joint"):
         super().__init__()
-        if mode not in ("linear", "finetune"):
-            raise ConfigError(f"mode: '{mode}' is not one of linear, finetune")
+        if mode not in PROBE_MODES:
+            raise ConfigError(f"mode: '{mode}' is not one of {', '.join(PROBE_MODES)}")
         self.encoder, self.encoder_spec, self.mode = encoder, dict(encoder_spec), mode
         self.inputs = check_inputs(inputs)
         self.affordances = list(affordances)

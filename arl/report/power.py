@@ -116,3 +116,10 @@ def trend_trials_for_power(rates: list[float], scores: list[float], alpha: float
     n = (z_a * math.sqrt(mean_p * (1 - mean_p) * spread)
          + z_b * math.sqrt(sum((x - mean_x) ** 2 * p * (1 - p) for x, p in zip(scores, rates)))) ** 2 / slope ** 2
     return _within(n, most)
+
+
+def needed(n: int | None, unit: str, most: int, same: bool) -> str:
+    """A power figure as findings.md gives it: ``n`` runs per row, or why there is none."""
+    if n is not None:
+        return f"{n} {unit}"
+    return "no difference" if same else f"> {most} {unit}"

@@ -17,6 +17,16 @@ ORDER = list(PRETRAINING)
 INPUTS_SUFFIX = {"joint": "", "image": " (image only)", "no_speed": " (no speed)"}
 
 
+def labels_name(labels: str) -> str:
+    """A labelled set's name in tables and findings: ``half_hour`` reads "half hour labels"."""
+    return f"{labels.replace('_', ' ')} labels"
+
+
+def labelled_row(labels: str, row: str) -> str:
+    """A row's name in a table with several labelled sets: "half hour labels, 20 h data"."""
+    return f"{labels_name(labels)}, {row}"
+
+
 def find_runs(folders) -> list[Path]:
     runs = []
     for folder in folders:

@@ -31,6 +31,14 @@ from typing import NamedTuple
 
 ALPHA = 0.05
 
+# each test as findings.md names it, by the name a comparison gives (arl.report.claims)
+TESTS = {"Welch": "Welch's t over pre-training seeds",
+         "McNemar": "McNemar's mid-p over the episodes both rows drove, pooled over traffic levels and seeds",
+         "Wilcoxon": "Wilcoxon's signed-rank test of route completion over those episodes, where none is "
+                     "discordant",
+         "CMH": "Cochran-Mantel-Haenszel over (seed, traffic) strata of red lights crossed of those passed",
+         "trend": "Cochran-Armitage trend test over the amounts of data, in their order"}
+
 
 class Tested(NamedTuple):
     """A test's signed statistic (> 0 where the first sample is the larger, its sign the
@@ -175,3 +183,36 @@ def rule(outcomes: list[str]) -> str:
     if n_against and not n_for and 2 * n_against >= len(counted):
         return "does not hold"
     return "cannot tell"
+
+
+# the tests, the correction and the rule above, as findings.md states them once at its top
+RULE = """\
+Written by `arl findings` from the run folders; the tests, the correction and the rule are
+`arl/report/stats.py`'s. Each claim is a set of comparisons of two rows, each by the test
+that fits how the rows were made (the tests below). A claim's p-values are corrected
+together by Holm's step-down method; a comparison whose corrected p is below 0.05 is *for*
+the claim or *against* it by the side its difference falls on, else *neither*. A comparison
+has *no events* where its two rows never met what it counts (no light passed; no success
+and the same route completion in every episode) and leaves the claim's denominator; *no
+spread* where neither probe row varies over its seeds (Welch's t is undefined, not p = 0)
+and counts as neither; *missing* where the runs cannot make it yet (a row not run, or a
+probe row with fewer than two seeds). A claim **holds** when at least half of its counted
+comparisons are for it and none against, **does not hold** when at least half are against
+it and none for, and otherwise the runs **cannot tell**, as it does while a comparison is
+missing (it could come out either way; until it runs it is in Holm's family at p = 1).
+
+Tests: probe rows (one per pre-training seed): Welch's t over the seeds. Driving rows drive
+the same episodes (route, weather, episode seed at each traffic level), pre-training seed
+by seed: success by McNemar's test (the mid-p of the exact test) on the episodes one row
+succeeded in and the other did not, summed over the (seed, traffic) strata; where no
+episode is discordant, route completion by Wilcoxon's signed-rank test over the same
+episodes; red lights crossed of those passed by the Cochran-Mantel-Haenszel test over the
+(seed, traffic) strata; (e) the Cochran-Armitage trend test over the amounts of data in
+their order. Values are mean ± std over pre-training seeds (n: seeds).
+
+The last column, for a comparison that came out neither, is a planning figure
+(arl/report/power.py): the runs per row (pre-training seeds, or episodes and lights passed)
+at which its test would tell the rows apart with 80 % power, taking the observed rates and
+spreads as the truth; rough (the observed difference is itself noisy), but it says what
+answering a "cannot tell" would cost.
+"""

@@ -10,9 +10,7 @@ from omegaconf import MISSING
 
 from arl.schema.fields import at_least, one_of, within
 from arl.schema.train import Section
-from arl.sim.ego import HUMAN_OPTIONS
-
-FRAME_S = 0.05  # the simulator's step (20 fps): a jaywalk rate above 1 / FRAME_S per second is no probability
+from arl.words import FRAME_S, HUMAN_OPTIONS, POLICIES
 
 
 @dataclass
@@ -31,14 +29,14 @@ class Collect:
     town: str = MISSING
     traffic: str = MISSING
     weather: Any = MISSING
-    policy: str = one_of("expert", "random")
+    policy: str = one_of(*POLICIES)
     episodes: int = at_least(1)
     frames_per_episode: int = at_least(1)
     cameras: List[str] = MISSING
     sensor_params: Optional[Section] = MISSING
     episodes_per_shard: int = at_least(1)
     route_min_m: float = at_least(0)
-    jaywalk_rate: float = within(0, 1 / FRAME_S)
+    jaywalk_rate: float = within(0, 1 / FRAME_S)  # per second: above one a frame is no probability
     lookahead_m: float = MISSING  # > 0: arl.sim.world.check_lookahead
     expert: Human = MISSING
     jpeg_quality: int = within(1, 100)

@@ -9,9 +9,9 @@ from typing import Any, Optional
 
 from omegaconf import MISSING
 
-from arl.drive.benchmark import WEATHERS_PER_ROUTE
 from arl.schema.fields import above, at_least, one_of
 from arl.schema.train import Section
+from arl.words import WEATHERS_PER_ROUTE
 
 
 @dataclass

@@ -9,11 +9,9 @@ from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
 
-from arl.drive.benchmark import WEATHERS_PER_ROUTE
-from arl.drive.routes import ROUTES_PER_TOWN
-from arl.probe.model import INPUTS
 from arl.schema.fields import above, at_least, needed, one_of, within, word_or_count
 from arl.schema.train import Section
+from arl.words import AUGMENTS, BALANCES, INPUTS, PROBE_MODES, ROUTES_PER_TOWN, WEATHERS_PER_ROUTE
 
 
 @dataclass
@@ -29,7 +27,8 @@ class Finetune:
 
     speed_loss: float = at_least(0)
     speed_dropout: float = within(0, 1)  # passed to the probes whose heads see the speed (inputs=joint)
-    augment: str = one_of("none", "photometric")
+    augment: str = one_of(*AUGMENTS)
+    balance: str = one_of(*BALANCES)
 
 
 @dataclass
@@ -69,7 +68,7 @@ class PretrainRow:
 
 @dataclass
 class ProbePlan:
-    mode: str = one_of("linear", "finetune")
+    mode: str = one_of(*PROBE_MODES)
     seeds: List[int] = MISSING
     inputs: Any = one_of(*INPUTS, default=None)  # one or a list
     encoder_seeds: Optional[str] = one_of("all", "first", default=None)
@@ -94,6 +93,45 @@ class ReportPlace:
 
 
 @dataclass
+class Compare:
+    """One set of a claim's comparisons (arl.report.claims): each of ``rows`` against each of
+    ``against`` on each of ``metrics`` (and, for driving rows, per condition or cell)."""
+
+    rows: Optional[List[str]] = None  # the rows the claim says are better; null: the recipe's pretrain rows, in order
+    against: Optional[List[str]] = None  # "{row}" reads as the row compared ("{row} random")
+    # probe rows: <affordance>.f1, <affordance>.<regime> or <affordance>.regimes; driving: success or red_light
+    metrics: List[str] = MISSING
+    order: Optional[List[str]] = None  # the loops' nesting, outermost first, of rows, against, metrics, conditions
+    per: str = one_of("condition", "cell", default="condition")  # driving: pooled over a condition's traffic or not
+    # driving: the conditions the runs drove, or the recipe's (a condition not driven yet is missing)
+    conditions: str = one_of("runs", "recipe", default="runs")
+    optional: Optional[List[str]] = None  # rows left out of the comparisons where they were not run
+    recipe: Optional[str] = None  # whose runs are compared (null: the recipe the claim is declared in)
+    trend: bool = False  # one trend test over the rows in their order (the least data first), no against
+
+
+@dataclass
+class Cell:
+    town: str = MISSING
+    traffic: str = MISSING
+
+
+@dataclass
+class Claim:
+    """A claim of the paper that ``arl findings`` tests on the recipe's runs (docs/results/findings.md)."""
+
+    key: str = MISSING  # its letter on the page; the page lists the claims by key
+    claim: str = MISSING
+    quote: str = MISSING  # the paper's words
+    source: str = MISSING  # the table it is read from
+    note: Optional[str] = None
+    compare: Optional[List[Compare]] = None
+    # a count, not a comparison: every episode in that cell of the ground-truth runs
+    # (arl findings --ground-truth) succeeds
+    all_succeed: Optional[Cell] = None
+
+
+@dataclass
 class Experiment:
     stage: str = MISSING
     name: str = needed("a recipe (recipe=table1_linear_probe) or a name")
@@ -107,6 +145,7 @@ class Experiment:
     test: Optional[str] = MISSING
     probe: Optional[ProbePlan] = MISSING
     drive: Optional[DrivePlan] = MISSING
+    claims: Optional[List[Claim]] = None  # what arl findings tests on its runs
     report: ReportPlace = MISSING
     out_dir: str = MISSING
     dataset_dir: str = MISSING

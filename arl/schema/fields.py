@@ -13,8 +13,7 @@ from typing import Any
 
 from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf
 
-from arl.config import ConfigError
-from arl.schema.hints import describe, fits, is_optional
+from arl.config import ConfigError, describe, fits, is_optional
 
 
 def rule(default=MISSING, **meta):

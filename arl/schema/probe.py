@@ -5,10 +5,9 @@ from typing import Any, List, Optional
 
 from omegaconf import MISSING
 
-from arl.probe.augment import AUGMENTS
-from arl.probe.model import INPUTS
 from arl.schema.fields import above, at_least, needed, one_of, within, word_or_count
 from arl.schema.train import Section
+from arl.words import AUGMENTS, BALANCES, INPUTS, ON_ERROR, PROBE_MODES
 
 
 @dataclass
@@ -19,7 +18,7 @@ class LabelledData:
     test: str = needed("the test set, e.g. data.test=TEST")
     num_workers: Any = word_or_count("auto")
     shuffle_buffer: int = at_least(0)
-    on_error: str = one_of("raise", "skip")
+    on_error: str = one_of(*ON_ERROR)
 
 
 @dataclass
@@ -40,7 +39,7 @@ class Probe:
     seed: int = at_least(0)
     out_dir: str = MISSING
     encoder_ckpt: str = needed("the encoder of an arl-train run, e.g. encoder_ckpt=RUN/encoder.pt")
-    mode: str = one_of("linear", "finetune")
+    mode: str = one_of(*PROBE_MODES)
     inputs: str = one_of(*INPUTS)
     affordances: List[str] = MISSING
     data: LabelledData = MISSING
@@ -52,6 +51,7 @@ class Probe:
     freeze_bn: bool = MISSING
     speed_loss: float = at_least(0)
     speed_dropout: float = within(0, 1)
+    balance: str = one_of(*BALANCES)
     augment: Augment = MISSING
     feature_cache: Optional[str] = MISSING
     label: Optional[str] = MISSING

@@ -5,8 +5,8 @@ from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
 
-from arl.data.jpeg import DECODE
 from arl.schema.fields import above, at_least, given_later, one_of, word_or_count
+from arl.words import DECODE, ON_ERROR
 
 #: a plugin's, Lightning's or a ``_target_``'s parameters: their keys and types are its signature's
 Section = Dict[str, Any]
@@ -22,7 +22,7 @@ class Shards:
     offset: int = at_least(1)
     cameras: List[str] = MISSING
     shuffle_buffer: int = at_least(0)
-    on_error: str = one_of("raise", "skip")
+    on_error: str = one_of(*ON_ERROR)
     pin_memory: Any = one_of("auto", True, False)
     decode: str = one_of(*DECODE)
 

@@ -17,9 +17,8 @@ from typing import Any, get_args, get_origin
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import ConfigKeyError, OmegaConfBaseException
 
-from arl.config import ConfigError, check_keys
+from arl.config import MAPPINGS, SEQUENCES, ConfigError, check_keys, options
 from arl.schema.fields import check, wanted
-from arl.schema.hints import MAPPINGS, SEQUENCES, options
 
 
 def typed(cfg: DictConfig, schema: type) -> DictConfig:

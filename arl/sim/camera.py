@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from arl.sim.render.camera import CameraSpec
+from arl.sim.render.rig import CameraSpec
 from arl.sim.render.view import CameraView
 from arl.sim.scene import FrameState, StaticScene
 

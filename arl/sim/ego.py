@@ -13,6 +13,11 @@ import math
 
 import numpy as np
 
+from arl.config import ConfigError
+from arl.sim.road.graph import lane_distances
+from arl.sim.scene import GREEN, YELLOW
+from arl.words import HUMAN_OPTIONS  # noqa: F401  (re-exported: the expert's keywords and their ranges)
+
 LENGTH, WIDTH, WHEELBASE = 4.5, 1.9, 2.8
 MAX_STEER = 0.6  # rad at the front wheels for |steer| = 1
 A_MAX, B_MAX, V_MAX, ROLLING = 4.0, 8.0, 25.0, 0.15
@@ -114,8 +119,6 @@ def plan_route(rm, start_lane: int, start_s: float, rng: np.random.Generator,
     """Shortest lane path to a goal: ``goal_lane``, or a random road lane whose middle is
     at least ``min_m`` along the road (a goal within ``min_m + 150`` m when one exists,
     so that short-route tests stay short)."""
-    from arl.sim.road.graph import lane_distances
-
     plen = rm.paths.length
     dist, prev = lane_distances(rm, start_lane)
     if goal_lane is None:
@@ -130,16 +133,12 @@ def plan_route(rm, start_lane: int, start_s: float, rng: np.random.Generator,
     return Route(rm, lanes[::-1], start_s, plen[goal_lane] / 2)
 
 
-#: the human-like behaviours of the expert (``Expert``'s keywords): key -> (low, high)
-HUMAN_OPTIONS = {"reaction_s": (0, 5), "start_delay_s": (0, 30), "steer_noise": (0, 1), "steer_noise_peak": (0, 1)}
 REACTION_SIGMA = 0.5  # shape of the log-normal reaction delay: its std is about half its mean
 SPIKE_HALF_S = (0.5, 1.5)  # a steering spike rises for a time drawn from this range, and falls as long
 
 
 def check_human(options: dict, key: str = "expert") -> dict:
     """The human-like options as floats, or a one-line ConfigError naming ``key.option``."""
-    from arl.config import ConfigError
-
     out = {}
     for name, value in options.items():
         if name not in HUMAN_OPTIONS:
@@ -250,8 +249,6 @@ class Expert:
 
     def act(self, w) -> np.ndarray:
         """The action it executes (its steer with the noise added); ``intended`` is its own."""
-        from arl.sim.scene import GREEN, YELLOW
-
         car, rm, route = w.car, w.rm, w.route
         p, k = w.route_pos, w.route_i
         v = car.v

@@ -14,11 +14,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from arl.config import ConfigError
+from arl.registry import PluginError, registry
 from arl.sim.scene import weather_set
-from arl.sim.sensor import check_image
-from arl.sim.world import COMMANDS, World, check_action
+from arl.sim.sensor import build_sensor, check_image
+from arl.sim.world import World, check_action
+from arl.words import AFFORDANCES, COMMANDS
 
-AFFORDANCES = ("pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle")
 RESET_OPTIONS = ("route", "weather")
 
 
@@ -43,8 +45,6 @@ class TownEnv(gym.Env):
                  sensors=(), sensor_params: dict | None = None, terminate_on_collision: bool = True,
                  timeout_s_per_m: float = 0.8, max_route_distance_m: float = 30.0,
                  max_steps: int | None = None, render_mode: str | None = None, **world_kwargs):
-        from arl.sim.sensor import build_sensor
-
         self.weathers = weather_set(weather)
         self.weather = self.weathers[0]
         self.world = World(town, traffic, **world_kwargs)
@@ -69,8 +69,6 @@ class TownEnv(gym.Env):
         """``options``: ``route`` (start lane, start s, goal lane), ``weather`` (one name);
         both are checked before anything changes, so a refused reset (a ConfigError naming
         the value) leaves the env as it was, ready for the next."""
-        from arl.config import ConfigError
-
         options = dict(options or {})
         unknown = sorted(set(options) - set(RESET_OPTIONS))
         if unknown:
@@ -153,8 +151,6 @@ def register_envs() -> None:
 
     Without gymnasium's passive checker: it takes a first reset that raises (a refused
     option) as done and fails the next step; tests/sim runs ``check_env`` on the envs."""
-    from arl.registry import PluginError, registry
-
     try:
         names = registry("towns").names()
     except PluginError:  # a town registered twice must not break `import arl`; it fails on use

@@ -14,6 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from arl.config import ConfigError
+from arl.words import NEW_WEATHERS, TRAFFIC, TRAIN_WEATHERS, WEATHER_SETS, WEATHERS  # noqa: F401  (re-exported)
+
 # Ground materials of the top-down raster of a town.
 GRASS, ROAD, LANE_MARKING, KERB, SIDEWALK, CROSSWALK, STOP_LINE = range(7)
 MATERIALS = ("grass", "road", "lane_marking", "kerb", "sidewalk", "crosswalk", "stop_line")
@@ -25,18 +28,9 @@ GREEN, YELLOW, RED = 0, 1, 2
 CAR, VAN, MOTORBIKE, BICYCLE = range(4)
 VEHICLE_KINDS = ("car", "van", "motorbike", "bicycle")
 
-TRAIN_WEATHERS = ("clear_noon", "wet_noon", "hard_rain_noon", "clear_sunset")
-NEW_WEATHERS = ("wet_sunset", "soft_rain_sunset")
-WEATHERS = TRAIN_WEATHERS + NEW_WEATHERS
-# what ``weather=`` takes besides one weather's name (collection, envs, the benchmark)
-WEATHER_SETS = {"train": TRAIN_WEATHERS, "new": NEW_WEATHERS, "all": WEATHERS}
-
-
 def weather_set(weather, key: str = "weather", one: bool = False) -> tuple[str, ...]:
     """The weathers ``weather=`` asks for (a weather's name, a set's, or a list of names;
     ``one``: a weather's name only), or a one-line ConfigError naming ``key`` and the value."""
-    from arl.config import ConfigError
-
     if one:
         names = (weather,)
     elif isinstance(weather, str):
@@ -50,11 +44,6 @@ def weather_set(weather, key: str = "weather", one: bool = False) -> tuple[str, 
         if name not in WEATHERS:
             raise ConfigError(f"{key}: unknown weather {name!r}; {known}")
     return tuple(names)
-
-# The traffic levels of the paper's tables, in their order: the built-in towns' presets.
-# A town plugin may bring other presets (TownSpec.traffic); collection and the benchmark
-# take any of a town's presets by name.
-TRAFFIC = ("empty", "regular", "dense")
 
 
 @dataclass

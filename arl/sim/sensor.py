@@ -22,6 +22,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from arl.config import ConfigError, build_plugin
+from arl.registry import PluginError, registry
 from arl.sim.scene import FrameState, StaticScene
 
 #: The one sensor arl-collect requires: the stages that see one camera read this one
@@ -69,8 +71,6 @@ def build_sensor(name: str, params: dict | None = None, where: str = "sensor_par
     """The sensor plugin ``name`` built with ``params`` (each key checked, ``where`` is
     the config key that holds them) and its spec; a sensor that declares no shape,
     dtype or yaw is one line naming the plugin and its distribution."""
-    from arl.config import build_plugin
-
     params = dict(params or {})
     sensor = build_plugin("sensors", {"name": name, **params}, where=f"{where}.{name}")
     return sensor, declared(name, sensor, params)
@@ -78,8 +78,6 @@ def build_sensor(name: str, params: dict | None = None, where: str = "sensor_par
 
 def declared(name: str, sensor, params: dict) -> SensorSpec:
     """The spec a built sensor declares."""
-    from arl.registry import PluginError, registry
-
     origin = registry("sensors").origin(name)
     missing = [a for a in ("shape", "dtype", "yaw_deg", "setup", "render") if not hasattr(sensor, a)]
     if missing:
@@ -106,8 +104,6 @@ def sensor_spec(name: str, params: dict | None = None, where: str = "sensor_para
 def check_image(spec: SensorSpec, image: np.ndarray) -> None:
     """A rendered image against its sensor's declaration."""
     if not isinstance(image, np.ndarray) or image.shape != spec.shape or image.dtype != np.dtype(spec.dtype):
-        from arl.registry import PluginError, registry
-
         what = (f"a {image.dtype} image of shape {tuple(image.shape)}" if isinstance(image, np.ndarray)
                 else f"{type(image).__name__}, not a numpy image")
         raise PluginError(f"{registry('sensors').origin(spec.name)}: rendered {what}, but declares "
@@ -116,17 +112,12 @@ def check_image(spec: SensorSpec, image: np.ndarray) -> None:
 
 def require_central(names, key: str) -> None:
     if CENTRAL not in names:
-        from arl.config import ConfigError
-
         raise ConfigError(f"{key}: the {CENTRAL} camera is required (the probe, the affordance model and "
                           f"the BC driver read it); add it to {', '.join(names) or 'the list'}")
 
 
 def check_sensor_params(sensor_params: dict, where: str = "sensor_params") -> dict[str, SensorSpec]:
     """``sensor_params`` names installed sensors only, each with parameters it takes."""
-    from arl.config import ConfigError
-    from arl.registry import registry
-
     for name in sensor_params:
         if name not in registry("sensors"):
             raise ConfigError(f"{where}.{name}: no sensor '{name}' is installed; sensors: "

@@ -12,22 +12,22 @@ import math
 
 import numpy as np
 
+from arl.config import ConfigError
+from arl.registry import PluginError, registry
 from arl.sim import labels as L
 from arl.sim.ego import Expert, EgoCar, RandomPolicy, check_human, plan_route
 from arl.sim.lights import Lights
 from arl.sim.pedestrians import Pedestrians
 from arl.sim.road import LANE_WIDTH, RoadMap, TownSpec
+from arl.sim.road.graph import lane_distances
 from arl.sim.scene import RED, FrameState, StaticScene
 from arl.sim.towns import roadmap, solid_raster, static_scene
 from arl.sim.traffic import Traffic
+from arl.words import ACTION_KEYS
 
-COMMANDS = ("follow", "left", "right", "straight")
 TURN_COMMAND = {0: "straight", 1: "left", 2: "right"}
 KINDS = ("vehicle", "pedestrian", "static")
 _NONE = np.zeros(0, np.int64)
-
-
-ACTION_KEYS = ("steer", "throttle", "brake")
 
 
 class ActionError(ValueError):
@@ -58,8 +58,6 @@ def check_action(action) -> np.ndarray:
 
 def check_lookahead(metres) -> float:
     """The look-ahead distance of psi, or a one-line error naming its config key."""
-    from arl.config import ConfigError
-
     if isinstance(metres, bool) or not isinstance(metres, (int, float)) or not metres > 0:
         raise ConfigError(f"lookahead_m: the look-ahead distance of psi must be > 0 metres, not {metres!r}")
     return float(metres)
@@ -70,7 +68,6 @@ def resolve_town(town) -> TownSpec:
     plugin whose spec is not a TownSpec, or is named otherwise, is one line naming it."""
     if isinstance(town, TownSpec):
         return town
-    from arl.registry import PluginError, registry
 
     spec = registry("towns").get(town)()
     if not isinstance(spec, TownSpec):
@@ -89,7 +86,7 @@ class World:
     turn command is announced; ``light_timing`` = (green, yellow, all-red) seconds per
     approach (a junction cycles through its approaches in turn); ``lookahead_m`` how
     far along the route ahead lies the point that psi (``relative_angle``) aims at;
-    ``expert`` the expert's human-like behaviours (``arl.sim.ego.HUMAN_OPTIONS``: its
+    ``expert`` the expert's human-like behaviours (``arl.words.HUMAN_OPTIONS``: its
     reaction and start delays, its steering noise), all off unless given.
     """
 
@@ -102,8 +99,6 @@ class World:
         self.rm: RoadMap = roadmap(self.spec)
         presets = self.spec.presets()
         if traffic not in presets:
-            from arl.config import ConfigError
-
             raise ConfigError(f"traffic: town {self.spec.name} has no traffic '{traffic}'; "
                               f"its presets: {', '.join(presets)}")
         nv, nw = presets[traffic]
@@ -128,8 +123,6 @@ class World:
     def check_route(self, route, key: str = "route") -> tuple[int, float, int] | None:
         """``route`` as (start lane, start s, goal lane) of this town, or a one-line
         ConfigError naming ``key`` and the value (None: a random route)."""
-        from arl.config import ConfigError
-
         if route is None:
             return None
         try:
@@ -147,7 +140,6 @@ class World:
         if not 0 <= s0 <= rm.paths.length[lane]:
             raise ConfigError(f"{key}: {route!r}: start s {s0} is not on lane {lane} "
                               f"(0..{rm.paths.length[lane]:.1f} m)")
-        from arl.sim.road.graph import lane_distances
 
         if goal not in lane_distances(rm, lane)[0]:
             raise ConfigError(f"{key}: {route!r}: goal lane {goal} cannot be reached from lane {lane}")

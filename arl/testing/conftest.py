@@ -1,4 +1,7 @@
-"""The data the kit tests on (its option and parametrisation: arl.testing.plugin)."""
+"""The data the kit tests on (its option and parametrisation: arl.testing.plugin).
+
+Each fixture imports what it builds when first used: a kit run for one plugin group
+loads only the stages its tests use."""
 
 from __future__ import annotations
 
@@ -49,7 +52,7 @@ def town_data(tmp_path_factory, selected):
     frames) with the central camera and every selected sensor it can store."""
     from arl.collect.run import run
     from arl.sim.sensor import CENTRAL
-    from arl.testing.stages import stage_config
+    from arl.testing.compose import stage_config
 
     out = tmp_path_factory.mktemp("kit_town_data")
     cameras = list(dict.fromkeys([CENTRAL, *collectable_sensors(selected["arl.sensors"])]))
@@ -76,7 +79,7 @@ def smallest_encoder() -> str:
     """The installed encoder with the fewest parameters: what objectives are trained with."""
     from arl.config import build_plugin
     from arl.registry import registry
-    from arl.testing.stages import plugin_config
+    from arl.testing.compose import plugin_config
 
     sizes = {name: sum(p.numel() for p in build_plugin("encoders", plugin_config("encoder", name)).parameters())
              for name in registry("encoders").names()}
@@ -87,7 +90,7 @@ def smallest_encoder() -> str:
 def bc_run(tmp_path_factory, smallest_encoder):
     """A behaviour-cloning run folder as arl-train writes it, for agents that drive a model."""
     from arl.config import build_plugin
-    from arl.testing.stages import plugin_config
+    from arl.testing.compose import plugin_config
 
     run = tmp_path_factory.mktemp("kit_bc_run")
     cfg = {"encoder": plugin_config("encoder", smallest_encoder), "objective": plugin_config("objective", "bc")}
@@ -104,7 +107,7 @@ def probe_run(tmp_path_factory, smallest_encoder):
     from arl.config import build_plugin
     from arl.probe.model import AffordanceModel, affordances_by_name
     from arl.registry import registry
-    from arl.testing.stages import plugin_config
+    from arl.testing.compose import plugin_config
 
     run = tmp_path_factory.mktemp("kit_probe_run")
     spec = plugin_config("encoder", smallest_encoder)

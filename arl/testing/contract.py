@@ -1,6 +1,7 @@
 """What each plugin group's contract asks of a loaded plugin, checked without running it
 (``arl plugins --check`` and the kit's first test of every plugin). docs/plugins.md
-says the same in words."""
+says the same in words. Each check imports its group's base class when it runs, so
+that checking a sensor or a town loads no torch."""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
 """The kit's pytest plugin (the ``pytest11`` entry point of arl): its ``--arl-select``
 option and the parametrisation of the kit's tests by the registries. It touches only
-tests of ``arl.testing`` modules, and imports nothing heavy."""
+tests of ``arl.testing`` modules, and imports nothing heavy (pytest loads it in every
+project where arl is installed: what it needs, it imports inside the hook that uses it)."""
 
 from __future__ import annotations
 

@@ -11,6 +11,7 @@ from arl.probe.labels import read_labels
 from arl.probe.model import affordances_by_name
 from arl.probe.run import check_columns
 from arl.report.table import metric_values
+from arl.words import PROBE_MODES
 
 
 def test_affordance_reads_its_label_from_collected_data(affordance_name, town_data):
@@ -25,7 +26,7 @@ def test_affordance_learns_and_reports_every_metric(affordance_name, town_data):
     (aff,) = affordances_by_name([affordance_name])
     labels = read_labels(town_data, [aff])
     z = torch.randn(len(labels[aff.name]), 32)
-    for mode in ("linear", "finetune"):
+    for mode in PROBE_MODES:
         head = aff.head(32, mode)
         out = head(z)
         assert out.shape == (len(z), aff.outputs)

@@ -7,7 +7,8 @@ import pytest
 import torch
 
 from arl.config import ConfigError, build_plugin
-from arl.testing.stages import plugin_config
+from arl.sim.envs import TownEnv
+from arl.testing.compose import plugin_config
 
 
 def _agent(name, runs):
@@ -28,8 +29,6 @@ def runs(bc_run, probe_run):
 
 
 def test_agent_drives_a_few_frames(agent_name, runs):
-    from arl.sim.envs import TownEnv
-
     agent = _agent(agent_name, runs)
     env = TownEnv("town01", "regular", sensors=list(agent.sensors))
     obs, info = env.reset(seed=0)
@@ -43,8 +42,6 @@ def test_agent_drives_a_few_frames(agent_name, runs):
 
 def test_agent_leaves_the_process_thread_count(agent_name, runs):
     """Torch's thread count is the process's: an agent built and driving in it keeps it."""
-    from arl.sim.envs import TownEnv
-
     before = torch.get_num_threads()
     torch.set_num_threads(2)
     try:

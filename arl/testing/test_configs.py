@@ -4,7 +4,7 @@ every selected objective, encoder and agent ships a config that names it."""
 import pytest
 
 from arl.testing.contract import PLUGIN_CONFIG_GROUPS, config_problems
-from arl.testing.stages import plugin_config
+from arl.testing.compose import plugin_config
 
 
 def test_package_configs_name_installed_plugins(conf_name):

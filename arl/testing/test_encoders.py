@@ -3,7 +3,7 @@
 import torch
 
 from arl.config import build_plugin
-from arl.testing.stages import plugin_config
+from arl.testing.compose import plugin_config
 
 
 def test_encoder_interface(encoder_name):

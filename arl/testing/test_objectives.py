@@ -9,8 +9,9 @@ import torch
 
 from arl.config import ConfigError, build_plugin
 from arl.registry import registry
-from arl.testing.stages import plugin_config
+from arl.testing.compose import plugin_config, stage_config
 from arl.testing.steps import train_steps
+from arl.train.run import run
 
 pytestmark = pytest.mark.filterwarnings("ignore:You are trying to `self.log\\(\\)`")
 
@@ -46,9 +47,6 @@ def test_objective_trains_every_encoder(objective_name, encoder, frames_data):
 
 @pytest.mark.slow
 def test_objective_through_arl_train(objective_name, smallest_encoder, frames_data, tmp_path):
-    from arl.testing.stages import stage_config
-    from arl.train.run import run
-
     _objective(objective_name, smallest_encoder)  # skips what refuses the encoder
     cfg = stage_config("train", tmp_path, f"objective={objective_name}", f"encoder={smallest_encoder}",
                        f"data.train={frames_data}", "debug=default", "trainer.max_steps=2")

@@ -3,7 +3,10 @@ look, and with the benchmark's 25 routes."""
 
 import numpy as np
 
+from arl.drive.routes import town_routes
+from arl.sim.envs import TownEnv
 from arl.sim.world import World, resolve_town
+from arl.words import ROUTES_PER_TOWN
 
 
 def _lightest(town_name, n=2):
@@ -22,9 +25,6 @@ def test_town_is_driven_by_the_expert(town_name):
 
 
 def test_town_renders_and_has_the_benchmarks_routes(town_name):
-    from arl.drive.routes import ROUTES_PER_TOWN, town_routes
-    from arl.sim.envs import TownEnv
-
     env = TownEnv(town_name, _lightest(town_name, 1)[0], sensors=["central"])
     obs, _ = env.reset(seed=0)
     assert obs["central"].std() > 5

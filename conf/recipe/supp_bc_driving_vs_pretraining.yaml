@@ -16,3 +16,12 @@ drive:
   # new town beside which the paper sets CILRS), then new town and new weather at once
   conditions: [{town: town01, weather: train}, {town: town02, weather: train}, {town: town02, weather: new}]
   end_to_end: [bc]
+# the claims arl findings tests on this table's runs (docs/results/findings.md; arl.schema.experiment.Claim)
+claims:
+  - key: d
+    claim: "BC pre-training with affordances drives better than BC end to end, above all at red lights"
+    quote: "our model (BC pre-training) is able to greatly outperform the end-to-end driving results (BC driving). This difference is expressive [...] on red traffic lights"
+    source: "Supplementary: BC driving against BC pre-training"
+    compare:
+      - {rows: [bc], against: [bc end_to_end], metrics: [success], per: cell}  # each (condition, traffic) cell
+      - {rows: [bc], against: [bc end_to_end], metrics: [red_light]}  # pooled over each condition's traffic

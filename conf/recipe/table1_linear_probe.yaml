@@ -17,3 +17,29 @@ pretrain:
 labelled: {from: expert, labels: one_percent}
 test: test
 probe: {mode: linear, seeds: [0, 1, 2], inputs: [joint, image]}   # image: the image-only control
+# the claims arl findings tests on this table's runs (docs/results/findings.md; arl.schema.experiment.Claim)
+claims:
+  - key: a
+    claim: "BC, inverse and forward pre-training beat no pre-training and ST-DIM on ψ in the new town"
+    quote: "the action-based pre-training is mostly beneficial to help on reliably estimating the vehicle's relative angle with respect to the road ... ST-DIM ... results on very poorly relative angle estimations"
+    source: "Table 1 (linear probes, test in town02)"
+    note: "ψ: the mean MAE (degrees) of the left, straight and right regimes of each run."
+    compare:
+      - {rows: [forward, inverse, bc], against: [none, stdim], metrics: [relative_angle.regimes]}
+  - key: b
+    claim: "BC and inverse are best on vehicle hazard and red light"
+    quote: "the action-based pre-training (Forward/Inverse/BC) outperforms all the other reported pre-training strategies"
+    source: "Table 1 (linear probes, test in town02)"
+    compare:
+      - {rows: [bc, inverse], against: [none, stdim, forward], metrics: [vehicle_hazard.f1, red_light.f1],
+         order: [metrics, rows, against]}
+  - key: g  # on probes here and on driving in Table 3; left off the page where no peer row was run
+    claim: "The later peers (ACO, PPGeo-style ego-motion) beat BC and inverse"
+    quote: "ACO and PPGeo each report beating earlier pre-training on their own benchmarks"
+    source: "Table 1 and Table 3 with the arl-peers rows (contrib/arl-peers)"
+    compare:
+      - {rows: [aco, ego_motion], optional: [aco, ego_motion], against: [bc, inverse],
+         metrics: [vehicle_hazard.f1, red_light.f1, relative_angle.regimes]}
+      # success pooled over each condition's traffic levels, and red lights crossed of those passed
+      - {recipe: table3_driving, rows: [aco, ego_motion], optional: [aco, ego_motion], against: [bc, inverse],
+         metrics: [success, red_light]}

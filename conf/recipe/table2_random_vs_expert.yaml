@@ -15,3 +15,12 @@ pretrain:
 labelled: {from: expert, labels: one_percent}
 test: test
 probe: {mode: linear, seeds: [0, 1, 2], inputs: [joint, image]}   # image: the image-only control
+# the claims arl findings tests on this table's runs (docs/results/findings.md; arl.schema.experiment.Claim)
+claims:
+  - key: c
+    claim: "Expert data beats random data for inverse and forward"
+    quote: "there is a lot more benefit for representation learning obtained from the expert action information than from random action"
+    source: "Table 2 (20 h of expert against 20 h of random driving)"
+    compare:
+      - {rows: [inverse, forward], against: ["{row} random"],
+         metrics: [pedestrian_hazard.f1, vehicle_hazard.f1, red_light.f1, relative_angle.regimes]}

@@ -24,3 +24,19 @@ drive:
   # the paper's Training Town and New Town (town02 under the training weathers, as NoCrash's
   # new town beside which the paper sets CILRS), then new town and new weather at once
   conditions: [{town: town01, weather: train}, {town: town02, weather: train}, {town: town02, weather: new}]
+# the claims arl findings tests on this table's runs (docs/results/findings.md; arl.schema.experiment.Claim)
+claims:
+  - key: f  # the controller every driving table drives with, tested on the ground-truth run (--ground-truth)
+    claim: "Ground-truth affordances with the PID drive town01 dense without failure"
+    quote: "tune with ground-truth affordances until Town 1 dense traffic drives without a failure (the paper's rule for its controller)"
+    source: "the ground-truth benchmark"
+    all_succeed: {town: town01, traffic: dense}
+  - key: h
+    claim: "Inverse and BC drive best, above all in the new town"
+    quote: "we see that Inverse model and BC are the best representation learning strategies to pre-train the encoder, specially in new town. Both models also clearly outperform the constrastive-based baseline (ST-DIM) in new town"
+    source: "Table 3 (driving after fine-tuning with 10 % labels)"
+    compare:
+      # success pooled over each condition's traffic levels; ImageNet only where the scale has
+      # that row (the cpu encoder has no ImageNet weights, so the scale leaves it out)
+      - {rows: [bc, inverse], against: [none, imagenet, stdim, forward], optional: [imagenet], metrics: [success],
+         order: [conditions, rows, against]}

@@ -19,3 +19,14 @@ drive:
   # the paper's Training Town and New Town (town02 under the training weathers, as NoCrash's
   # new town beside which the paper sets CILRS), then new town and new weather at once
   conditions: [{town: town01, weather: train}, {town: town02, weather: train}, {town: town02, weather: new}]
+# the claims arl findings tests on this table's runs (docs/results/findings.md; arl.schema.experiment.Claim)
+claims:
+  - key: e
+    claim: "More pre-training data drives better, most in the new town"
+    quote: "We observe a clear correlation between performance improvement and the quantity of action-based supervised data"
+    source: "Table 4 (BC pre-training data against labelled data)"
+    # per labelled set and condition, one trend in success over the pretrain rows above, from
+    # the least data to the most: the claim is a correlation with the amount, which one test
+    # over all amounts asks directly; a condition not driven yet is missing, not absent
+    compare:
+      - {trend: true, metrics: [success], conditions: recipe}

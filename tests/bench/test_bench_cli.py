@@ -11,7 +11,7 @@ from cli_helpers import run_cli
 LEAKS = """
 import json, os, subprocess, sys
 from tqdm import tqdm
-from arl.bench.cli import rows_out
+from arl.cli.bench import rows_out
 
 with rows_out() as out:
     print("a print")

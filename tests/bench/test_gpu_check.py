@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from arl.bench.steps import Windows
+from arl.bench.windows import Windows
 
 TOOLS = Path(__file__).parents[2] / "tools"
 

@@ -16,7 +16,7 @@ from arl.collect.spec import spec_from_config
 from arl.config import ConfigError
 from arl.data.check import check_dataset
 from arl.data.format import DatasetError, read_manifest
-from arl.testing.stages import compose_stage
+from arl.testing.compose import compose_stage
 
 from cli_helpers import run_cli
 

@@ -8,7 +8,7 @@ from arl.collect.run import run
 from arl.collect.spec import spec_from_config
 from arl.config import ConfigError
 
-from arl.testing.stages import compose_stage
+from arl.testing.compose import compose_stage
 
 
 @pytest.mark.parametrize("overrides,message", [

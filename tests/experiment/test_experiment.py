@@ -84,7 +84,7 @@ def test_recipe_sections_are_strict():
     from omegaconf import open_dict
 
     from arl.experiment.run import check_recipe
-    from arl.testing.stages import compose_stage
+    from arl.testing.compose import compose_stage
 
     cfg = compose_stage("reproduce", "recipe=table3_driving")
     check_recipe(cfg)
@@ -170,7 +170,7 @@ def test_a_row_of_an_outside_package_is_left_out_without_it(tmp_path):
     from omegaconf import open_dict
 
     from arl.experiment import stages
-    from arl.testing.stages import compose_stage
+    from arl.testing.compose import compose_stage
 
     cfg = compose_stage("reproduce", "recipe=table1_linear_probe", "scale=cpu", f"out_dir={tmp_path / 'x'}",
                         f"pretrain_dir={tmp_path / 'enc'}")

@@ -9,7 +9,7 @@ import arl.registry
 from arl.config import ConfigError
 from arl.data.format import DatasetError
 from arl.registry import PluginError
-from arl.testing.stages import stage_config
+from arl.testing.compose import stage_config
 
 from plugin_helpers import fake_distribution
 

@@ -7,7 +7,7 @@ import torch
 
 from arl.config import ConfigError, build_plugin
 from arl.data.datamodule import ShardDataModule
-from arl.testing.stages import plugin_config
+from arl.testing.compose import plugin_config
 from arl.testing.steps import train_steps
 
 

@@ -1,4 +1,5 @@
-"""findings.md's verdicts come from run folders: constructed metrics give known verdicts."""
+"""findings.md's verdicts come from run folders: constructed metrics give known verdicts.
+The claims are those the recipes declare (conf/recipe/*.yaml), or a recipe built here."""
 
 import csv
 import json
@@ -6,7 +7,10 @@ import math
 import re
 
 import pytest
+from omegaconf import OmegaConf
 
+from arl.config import ConfigError
+from arl.report import claims as C
 from arl.report import findings as F
 
 
@@ -64,7 +68,7 @@ def test_psi_claim_from_constructed_probe_runs(tmp_path, action_psi, verdict):
     assert found.comparisons[0].a_values[0] == pytest.approx(action_psi)
 
 
-def judged(found) -> list[tuple[F.Comparison, str]]:
+def judged(found) -> list[tuple[C.Comparison, str]]:
     """Each comparison with its outcome after the claim's Holm correction."""
     return [(c, outcome) for c, (outcome, _) in zip(found.comparisons, found.outcomes())]
 
@@ -134,7 +138,7 @@ def test_seeds_are_strata_of_one_paired_test_and_the_values_per_seed(tmp_path):
             drive_run(t3, "bc", "town01", "train", traffic, success=k_bc, seed=seed)
             drive_run(t3, "none", "town01", "train", traffic, success=k_none, seed=seed + 3)  # any seeds pair
     rows = F.drive_rows(t3 / "drive")
-    cmp = F.town_comparison(rows, "bc", "none", "success", "town01 train")
+    cmp = C.town_comparison(rows, "bc", "none", "success", "town01 train")
     assert cmp.a_values == [40.0, 48.0, 44.0] and cmp.b_values == [32.0, 36.0, 40.0]
     assert cmp.test == "McNemar" and cmp.tested.statistic == pytest.approx(18 / math.sqrt(18))  # 3 x (2+3+1)
     assert "44.00 ± 4.00 (n=3)" in cmp.line("for", 0.01)
@@ -147,9 +151,9 @@ def test_rows_that_never_succeed_are_ordered_by_route_completion(tmp_path):
         drive_run(t3, "none", "town02", "new", traffic, success=0, completion=5.0)
         drive_run(t3, "stdim", "town02", "new", traffic, success=0, completion=5.0)
     rows = F.drive_rows(t3 / "drive")
-    moved = F.town_comparison(rows, "bc", "none", "success", "town02 new")
+    moved = C.town_comparison(rows, "bc", "none", "success", "town02 new")
     assert moved.test == "Wilcoxon" and moved.tested.p < 1e-10 and moved.entry[1] == "for"
-    same = F.town_comparison(rows, "none", "stdim", "success", "town02 new")
+    same = C.town_comparison(rows, "none", "stdim", "success", "town02 new")
     assert same.tested is None and same.state == "no events"  # every episode ties on both
 
 
@@ -183,12 +187,24 @@ AMOUNTS = ("no data", "5 h data", "20 h data", "50 h data")
 CONDITIONS = (("town01", "train"), ("town02", "new"))
 
 
-def table4_recipe(conditions=CONDITIONS):
-    from omegaconf import OmegaConf
+TREND = {"key": "e", "claim": "More data drives better", "quote": "a correlation", "source": "Table 4",
+         "compare": [{"trend": True, "metrics": ["success"], "conditions": "recipe"}]}
 
-    return OmegaConf.create({"pretrain": [{"label": a} for a in AMOUNTS],
+
+def table4_recipe(conditions=CONDITIONS):
+    """Table 4 as a recipe built in code: what its trend claim reads (the rows in order,
+    the labelled sets, the conditions)."""
+    return OmegaConf.create({"name": "t4", "pretrain": [{"label": a} for a in AMOUNTS],
                              "labelled": {"labels": ["half_hour", "five_hours"]},
-                             "drive": {"conditions": [{"town": t, "weather": w} for t, w in conditions]}})
+                             "drive": {"traffic": ["empty", "regular", "dense"],
+                                       "conditions": [{"town": t, "weather": w} for t, w in conditions]},
+                             "claims": [TREND]})
+
+
+def data_amount_finding(experiments):
+    """The trend claim of ``table4_recipe`` on the runs in ``experiments``/t4_cpu."""
+    (found,) = F.findings(experiments, "cpu", None, recipes={"t4": table4_recipe()})
+    return found
 
 
 def table4_runs(root, labels=("half hour labels", "five hours labels"), step=(7, 7), conditions=CONDITIONS):
@@ -201,8 +217,8 @@ def table4_runs(root, labels=("half hour labels", "five hours labels"), step=(7,
 
 
 def test_data_amount_claim_is_a_trend_over_the_amounts(tmp_path):
-    table4_runs(tmp_path / "t4", step=(2, 0))  # town02 flat
-    found = F.data_amount_finding(F.drive_rows(tmp_path / "t4" / "drive"), table4_recipe())
+    table4_runs(tmp_path / "t4_cpu", step=(2, 0))  # town02 flat
+    found = data_amount_finding(tmp_path)
     assert len(found.comparisons) == 2 * 2  # labelled sets x conditions: one trend each
     outcomes = {c.metric: o for c, o in judged(found)}
     # 6, 12, 18 and 24 successes of 75: a trend no step of 6 would show
@@ -218,17 +234,17 @@ def test_data_amount_claim_that_falls_does_not_hold_and_zero_rows_are_no_events(
     for lab in ("half hour labels", "five hours labels"):
         for i, amount in enumerate(AMOUNTS):
             for traffic in ("empty", "regular", "dense"):
-                drive_run(tmp_path / "t4b", f"{lab}, {amount}", "town01", "train", traffic, success=12 - 4 * i)
-                drive_run(tmp_path / "t4b", f"{lab}, {amount}", "town02", "new", traffic, success=0)
-    found = F.data_amount_finding(F.drive_rows(tmp_path / "t4b" / "drive"), table4_recipe())
+                drive_run(tmp_path / "t4_cpu", f"{lab}, {amount}", "town01", "train", traffic, success=12 - 4 * i)
+                drive_run(tmp_path / "t4_cpu", f"{lab}, {amount}", "town02", "new", traffic, success=0)
+    found = data_amount_finding(tmp_path)
     assert [o for _, o in judged(found)] == ["against", "no events"] * 2
     assert found.verdict == "does not hold"
 
 
 def test_data_amount_rows_not_run_yet_are_missing(tmp_path):
     """Half of Table 4 run: its other labelled set waits, the claim with it."""
-    table4_runs(tmp_path / "t4", labels=("five hours labels",), step=(7, 7))
-    found = F.data_amount_finding(F.drive_rows(tmp_path / "t4" / "drive"), table4_recipe())
+    table4_runs(tmp_path / "t4_cpu", labels=("five hours labels",), step=(7, 7))
+    found = data_amount_finding(tmp_path)
     assert [o for _, o in judged(found)] == ["missing", "missing", "for", "for"]
     assert found.verdict == "cannot tell"
 
@@ -304,7 +320,7 @@ def test_driving_claim_compares_bc_and_inverse_with_the_other_rows_per_town(tmp_
 def test_a_row_another_experiment_ran_is_read_under_the_borrowing_experiments_name(tmp_path):
     """Table 4's five hours labels, 50 h data is Table 3's BC row: read from its folder, the
     claim tests it, and the page says where it came from."""
-    conditions = [(c.town, c.weather) for c in F.table4_recipe().drive.conditions]
+    conditions = [(c.town, c.weather) for c in F.composed_recipes("cpu")["table4_data_ablation"].drive.conditions]
     table4_runs(tmp_path / "table4_data_ablation_cpu", labels=("five hours labels",), step=(7,) * len(conditions),
                 conditions=conditions)
     t4 = tmp_path / "table4_data_ablation_cpu" / "drive"
@@ -323,16 +339,17 @@ def test_a_row_another_experiment_ran_is_read_under_the_borrowing_experiments_na
     assert f"table4_data_ablation's \"five hours labels, 50 h data\" from `{tmp_path / '50 h data'}`" in text
 
 
-@pytest.mark.parametrize("spec, message", [
-    ("table4_data_ablation", "expected EXPERIMENT:LABEL=FOLDER"),
-    ("table4_data_ablation:bc", "expected EXPERIMENT:LABEL=FOLDER"),
-    ("table4:bc=runs/x", "unknown experiment 'table4'; the claims read table1_linear_probe, "),
-])
-def test_a_malformed_borrowed_row_is_refused_naming_it(spec, message):
-    from arl.config import ConfigError
-
-    with pytest.raises(ConfigError, match=re.escape(f"--row '{spec}': {message}")):
+@pytest.mark.parametrize("spec", ["table4_data_ablation", "table4_data_ablation:bc"])
+def test_a_malformed_borrowed_row_is_refused_naming_it(spec):
+    with pytest.raises(ConfigError, match=re.escape(f"--row '{spec}': expected EXPERIMENT:LABEL=FOLDER")):
         F.borrowed_row(spec)
+
+
+def test_a_row_borrowed_into_an_experiment_no_claim_reads_is_refused(tmp_path):
+    with pytest.raises(ConfigError, match=re.escape("--row table4:bc=runs/x: unknown experiment 'table4'; the claims "
+                                                    "read ")) as exc:
+        F.findings(tmp_path, "cpu", None, [F.borrowed_row("table4:bc=runs/x")])
+    assert "table4_data_ablation" in str(exc.value)
 
 
 def test_a_borrowed_folder_must_hold_one_row(tmp_path):
@@ -381,3 +398,74 @@ def test_the_committed_findings_page_is_what_its_documented_command_gives(monkey
     args[out + 1] = str(tmp_path / "findings.md")
     main(args[1:])
     assert (tmp_path / "findings.md").read_text() == page.read_text()
+
+
+# ---- a recipe's own claims
+
+MY_RECIPE = """\
+name: my_recipe
+pretrain:
+  - {label: none, objective: none, dataset: expert}
+  - {label: mine, objective: my_objective, dataset: expert}
+claims:
+  - key: z
+    claim: My objective beats no pre-training on red light
+    quote: "my objective sees the lights"
+    source: My table (linear probes)
+    compare:
+      - {rows: [mine], against: [none], metrics: [red_light.f1, vehicle_hazard.f1]}
+"""
+
+
+def my_recipe(text: str = MY_RECIPE):
+    """A third party's recipe, its claims declared in its YAML as arl's recipes declare theirs."""
+    return {"my_recipe": OmegaConf.create(text)}
+
+
+def test_a_claim_declared_in_a_recipes_yaml_gives_its_verdict_line(tmp_path):
+    exp = tmp_path / "my_recipe_cpu"
+    for seed, j in enumerate((0.0, 0.01, -0.01)):
+        probe_run(exp, "none", seed, psi=3.0, hv=0.40 + j, hr=0.60 + j)
+        probe_run(exp, "mine", seed, psi=3.0, hv=0.40 - j, hr=0.90 + j)  # the same vehicle hazard
+    text = F.write(tmp_path, "cpu", tmp_path / "findings.md", recipes=my_recipe())
+    assert "| (z) | My objective beats no pre-training on red light | **holds** |" in text
+    assert "## (z) My objective beats no pre-training on red light: holds" in text
+    assert "\n> my objective sees the lights\n" in text and "From My table (linear probes)." in text
+    (red,) = [line for line in text.splitlines() if line.startswith("| red_light.f1 | mine |")]
+    assert "| higher is better | Welch |" in red and red.endswith("| for | – |")
+    (vehicle,) = [line for line in text.splitlines() if line.startswith("| vehicle_hazard.f1 | mine |")]
+    assert "| neither |" in vehicle  # one of the two for, none against: it holds
+
+
+@pytest.mark.parametrize("right, wrong, key", [
+    ("quote:", "qoute:", "claims[0].qoute"),
+    ("against:", "agianst:", "claims[0].compare[0].agianst"),
+])
+def test_a_misspelt_claim_key_is_refused_in_one_line_naming_it(tmp_path, right, wrong, key):
+    with pytest.raises(ConfigError) as exc:
+        F.findings(tmp_path, "cpu", None, recipes=my_recipe(MY_RECIPE.replace(right, wrong)))
+    message = str(exc.value)
+    assert message.startswith(f"recipe my_recipe: {key}: unknown key") and "\n" not in message
+
+
+def test_the_recipe_schema_refuses_a_misspelt_claim_key_before_an_experiment_runs():
+    """arl-experiment types the recipe's claims as it types the rest of the recipe."""
+    import copy
+
+    from omegaconf import open_dict
+
+    from arl.experiment.run import check_recipe
+
+    cfg = copy.deepcopy(F.composed_recipes("cpu")["table1_linear_probe"])
+    check_recipe(cfg)
+    with open_dict(cfg):
+        cfg.claims[0].sorce = "Table 1"
+    with pytest.raises(ConfigError, match=r"^claims\[0\]\.sorce: unknown key; did you mean claims\[0\]\.source\?"):
+        check_recipe(cfg)
+
+
+def test_a_comparison_set_of_a_recipe_that_does_not_exist_is_refused(tmp_path):
+    text = MY_RECIPE.replace("{rows: [mine]", "{recipe: nope, rows: [mine]")
+    with pytest.raises(ConfigError, match=re.escape("recipe my_recipe: claims[0].compare[0].recipe: unknown recipe "
+                                                    "'nope'; the recipes are my_recipe")):
+        F.findings(tmp_path, "cpu", None, recipes=my_recipe(text))

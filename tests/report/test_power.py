@@ -2,7 +2,7 @@
 
 import pytest
 
-from arl.report import findings as F
+from arl.report import claims as C
 from arl.report.power import (pairs_for_power, seeds_for_power, signed_rank_pairs_for_power, trend_trials_for_power,
                               trials_for_power)
 
@@ -61,9 +61,9 @@ def test_the_findings_column_is_for_comparisons_that_came_out_neither():
     a, b = sample(75, 3), sample(68, 4)  # near Table 2's inverse red light
     rows = {"inverse": [{"red_light": {"f1": v / 100}} for v in a],
             "inverse random": [{"red_light": {"f1": v / 100}} for v in b]}
-    probe = F.probe_comparison(rows, "red_light.f1", "inverse", "inverse random")
+    probe = C.probe_comparison(rows, "red_light.f1", "inverse", "inverse random")
     assert probe.entry == (pytest.approx(0.0774, abs=1e-4), "for")
-    assert probe.line("neither", 0.0774).endswith("| neither | 6 seeds |") and seeds_for_power(a, b, F.ALPHA) == 6
+    assert probe.line("neither", 0.0774).endswith("| neither | 6 seeds |") and seeds_for_power(a, b, C.ALPHA) == 6
     assert probe.line("for", 0.01).endswith("| for | – |")  # already told apart
-    one_seed = F.probe_comparison({"a": rows["inverse"][:1], "b": rows["inverse random"]}, "red_light.f1", "a", "b")
+    one_seed = C.probe_comparison({"a": rows["inverse"][:1], "b": rows["inverse random"]}, "red_light.f1", "a", "b")
     assert one_seed.state == "missing" and one_seed.line("missing", None).endswith("| missing | – |")

@@ -17,7 +17,7 @@ from arl.train.checkpoints import AtomicCheckpointIO
 from arl.train.run import check_config, run
 
 from cli_helpers import run_cli
-from arl.testing.stages import stage_config
+from arl.testing.compose import stage_config
 
 QUIET = ["debug=default", "callbacks.progress.refresh_rate=0"]
 
@@ -237,7 +237,7 @@ def test_bad_checkpoint_intervals_are_one_line(tmp_path, key, value):
 
 
 def test_the_default_checkpoints_every_10_minutes():
-    from arl.testing.stages import compose_stage
+    from arl.testing.compose import compose_stage
 
     cfg = compose_stage("train")
     assert cfg.callbacks.checkpoint.every_n_minutes == 10

@@ -22,7 +22,7 @@ from arl.nn.compile import compile_encoder, compile_mode
 from arl.registry import registry
 
 from cli_helpers import run_cli
-from arl.testing.stages import compose_stage, stage_config
+from arl.testing.compose import compose_stage, stage_config
 
 ENCODERS = registry("encoders").names()
 

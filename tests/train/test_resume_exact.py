@@ -9,7 +9,7 @@ import torch
 
 from arl.train.run import run
 
-from arl.testing.stages import stage_config
+from arl.testing.compose import stage_config
 
 QUIET = ["debug=default", "callbacks.progress.refresh_rate=0"]
 # frames_data in batches of 8: an epoch is 20 batches from one slot, 10 from each of two

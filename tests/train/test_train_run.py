@@ -5,7 +5,7 @@ import logging
 from arl.train.logs import LIGHTNING_LOGGERS
 from arl.train.run import run
 
-from arl.testing.stages import stage_config
+from arl.testing.compose import stage_config
 
 
 def test_a_run_leaves_lightnings_log_handlers_as_they_were(frames_data, tmp_path):

@@ -5,10 +5,12 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+from omegaconf import OmegaConf
 
-from arl.config import ConfigError, accepted_parameters, check_keys, check_types
+from arl.config import ConfigError, accepted_parameters, check_keys, check_types, conf_dir
 from arl.drive.agent import BatchOfOnes, LastAnswer, require_finite
 from arl.drive.controller import NEEDED, AffordanceController
+from arl.probe.model import AffordanceModel
 from arl.sim.sensor import CENTRAL
 
 SOURCES = ("ground_truth", "model")
@@ -17,10 +19,6 @@ SOURCES = ("ground_truth", "model")
 def controller_config() -> dict:
     """The committed controller (conf/agent/affordances.yaml) with its source unset: what
     the tools that drive outside arl-drive (psi_sensitivity, drive_diagnosis) start from."""
-    from omegaconf import OmegaConf
-
-    from arl.config import conf_dir
-
     agent = OmegaConf.to_container(OmegaConf.load(f"{conf_dir()}/agent/affordances.yaml"))
     agent.pop("affordances"), agent.pop("model_ckpt")
     return agent
@@ -44,7 +42,6 @@ class AffordanceAgent:
         if affordances == "model":
             if not model_ckpt:
                 raise ConfigError("model_ckpt: affordances=model needs an arl-probe run folder")
-            from arl.probe.model import AffordanceModel
 
             self.model = AffordanceModel.load(model_ckpt)
             probed = [a.name for a in self.model.affordances]

@@ -7,9 +7,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from arl.config import ConfigError
+from arl.config import ConfigError, build_plugin
 from arl.drive.policy import PolicyAgent
 from arl.nn.threads import torch_threads
+from arl.probe.model import SPEC
 
 
 def load_driving_objective(run_dir: str | Path):
@@ -17,9 +18,6 @@ def load_driving_objective(run_dir: str | Path):
 
     Only an objective with an ``action_head`` can drive; anything else is refused with
     one line naming what the checkpoint holds."""
-    from arl.config import build_plugin
-    from arl.probe.model import SPEC
-
     path = Path(run_dir)
     ckpt_path = path if path.is_file() else path / "checkpoints" / "last.ckpt"
     if path.is_dir() and (path / SPEC).exists():

@@ -107,7 +107,7 @@ class _Lanes:
     a PathSet item, with (is connector, turn, the node it ends at or crosses)."""
 
     def __init__(self):
-        from highway_env.road.road import RoadNetwork
+        from highway_env.road.road import RoadNetwork  # lazy: highway-env loads when a town is first built
 
         self.network = RoadNetwork()
         self.items: list[tuple] = []
@@ -133,7 +133,7 @@ class _Edges:
 def _road_lanes(spec: TownSpec, grid: _Grid, lanes: _Lanes) -> tuple[_Edges, dict[tuple[int, int], int]]:
     """One lane each way along every edge, between the boxes of its two nodes; returns the
     edges and (node, arm) -> the lane arriving at the node from that arm."""
-    from highway_env.road.lane import LineType, StraightLane
+    from highway_env.road.lane import LineType, StraightLane  # lazy, as above
 
     lt = (LineType.NONE, LineType.NONE)
     node_pos, half = grid.node_pos, grid.half
@@ -163,7 +163,7 @@ def _road_lanes(spec: TownSpec, grid: _Grid, lanes: _Lanes) -> tuple[_Edges, dic
 def _connectors(grid: _Grid, lanes: _Lanes) -> None:
     """Through every node, a connector from each arriving lane to each leaving one (no
     U-turns): straight across, or a quarter circle for a turn."""
-    from highway_env.road.lane import CircularLane, LineType, StraightLane
+    from highway_env.road.lane import CircularLane, LineType, StraightLane  # lazy, as above
 
     lt = (LineType.NONE, LineType.NONE)
     for n, ar in enumerate(grid.arms):

@@ -10,7 +10,7 @@ else over the repetitions of its runs (which pool).
 ``metric="route_completion"`` gives the same layout for the mean % of the route driven,
 which still tells techniques apart where none reaches a goal (as at mini scale).
 
-    >>> from arl.drive.report import driving_table, format_table
+    >>> from arl.report.driving import driving_table, format_table
     >>> rows = driving_table(["runs/drive/bc_seed0", "runs/drive/bc_seed1"])  # doctest: +SKIP
     >>> print(format_table(rows, "markdown"))                                    # doctest: +SKIP
     | Technique | town01 train: Empty | Regular | Dense | T.L. | town02 new: Empty | ...
@@ -30,7 +30,8 @@ import statistics
 from pathlib import Path
 
 from arl.progress import bar
-from arl.sim.scene import TRAFFIC
+from arl.report.probes import paper_order, row_label
+from arl.words import TRAFFIC
 
 TOWN_ORDER = {"town01": 0, "town02": 1}
 WEATHER_ORDER = {"train": 0, "new": 1}
@@ -92,8 +93,6 @@ def driving_table(run_dirs, metric: str = "success_rate", progress: bool | None 
     ``labels``, one per run folder, names its rows in place of the runs' own labels, so
     that a table can show runs another table made under its own row names (Table 4's
     "five hours labels, 50 h data" is Table 3's BC row, with the same commands)."""
-    from arl.report.probes import paper_order, row_label
-
     if metric not in METRICS:
         raise ValueError(f"metric '{metric}' is not one of {', '.join(METRICS)}")
     cells: dict = {}
@@ -131,14 +130,63 @@ def _columns(rows: list[dict]) -> list[str]:
 
 
 def _cell(stat: dict | None, latex: bool = False) -> str:
+    """``mean ± std`` over two or more runs, the value alone over one, "-" where none."""
     if not stat or stat["mean"] is None:
         return "-"
+    if stat.get("n", 2) < 2:
+        return f"{stat['mean']:.0f}"
     pm = r"$\pm$" if latex else "±"
     return f"{stat['mean']:.0f} {pm} {stat['std']:.0f}"
 
 
-def format_table(rows: list[dict], fmt: str = "markdown") -> str:
-    """``markdown``, ``latex`` (a booktabs tabular as in the paper) or ``csv``."""
+def _counts(rows: list[dict], light: bool) -> list[int]:
+    return [st["n"] for r in rows for c in r["conditions"].values() for t, st in c.items()
+            if (t == "tl") == light and st.get("mean") is not None and "n" in st]
+
+
+def legend(rows: list[dict], metric: str = "success_rate") -> str:
+    """One line under a driving table: its columns, ↑/↓, its cells, its "-"."""
+    cols = _columns(rows)
+    levels = [t for t in cols if t != "tl"]
+    what = ("success rate (%) of the routes driven in that traffic, ↑ higher is better" if metric == "success_rate"
+            else "mean % of each route driven before its episode ended, ↑ higher is better")
+    text = [f"Legend: a row is a technique (the pre-training whose encoder was fine-tuned and drives, or the "
+            f"agent); per condition (town and weather set) {' / '.join(t.capitalize() for t in levels)}: {what}"]
+    if "tl" in cols:
+        text[-1] += ("; T.L.: % of the traffic lights passed that the car crossed on red, over every traffic "
+                     "level, ↓ lower is better")
+    text[-1] += "."
+    runs = _counts(rows, False)
+    spread = ("A cell is the mean over pre-training seeds where a row was driven from several, else over its "
+              "repetitions")
+    if "tl" in cols:
+        spread += " (T.L.: over the traffic levels and repetitions where the car met a light)"
+    spread += '; "± s" their std where there are two or more, one run shows its value alone'
+    if runs:
+        spread += f"; runs per cell: {_range(runs)}"
+        lights = _counts(rows, True)
+        spread += f" (T.L. {_range(lights)})" if lights and _range(lights) != _range(runs) else ""
+    text.append(spread + ".")
+    missing = []
+    for r in rows:
+        for c in _conditions(rows):
+            for t in cols:
+                st = r["conditions"].get(c, {}).get(t)
+                if not st or st["mean"] is None:
+                    missing.append("the car met no traffic light" if t == "tl" and c in r["conditions"]
+                                   else "not driven")
+    if missing:
+        text.append(f"-: nothing to score ({', '.join(dict.fromkeys(missing))}).")
+    return " ".join(text)
+
+
+def _range(counts: list[int]) -> str:
+    return f"{min(counts)}" if min(counts) == max(counts) else f"{min(counts)} to {max(counts)}"
+
+
+def format_table(rows: list[dict], fmt: str = "markdown", metric: str | None = "success_rate") -> str:
+    """``markdown``, ``latex`` (a booktabs tabular as in the paper) or ``csv``; the
+    markdown and LaTeX with a legend line for ``metric``'s table (None: without)."""
     conds = _conditions(rows)
     cols = _columns(rows)
     names = {"empty": "Empty", "regular": "Regular", "dense": "Dense", "tl": "T.L."}
@@ -160,7 +208,8 @@ def format_table(rows: list[dict], fmt: str = "markdown") -> str:
         head = ["Technique"] + [f"{c}: {names.get(t, t)}" if i == 0 else names.get(t, t)
                                 for c in conds for i, t in enumerate(cols)]
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        return "\n".join(lines + ["| " + " | ".join(b) + " |" for b in body]) + "\n"
+        lines += ["| " + " | ".join(b) + " |" for b in body]
+        return "\n".join(lines + (["", legend(rows, metric)] if metric else [])) + "\n"
     if fmt == "latex":
         spec = "l" + ("c" + "c" * len(cols)) * len(conds)
         group = " & ".join(rf"& \multicolumn{{{len(cols)}}}{{c}}{{{c}}}" for c in conds)
@@ -172,5 +221,10 @@ def format_table(rows: list[dict], fmt: str = "markdown") -> str:
             parts = " & ".join("& " + " & ".join(next(cells) for _ in cols) for _ in conds)
             name = b[0].replace("_", "\\_")
             lines.append(rf"{name} {parts} \\")
-        return "\n".join(lines + [r"\bottomrule", r"\end{tabular}"]) + "\n"
+        lines += [r"\bottomrule", r"\end{tabular}"]
+        if metric:
+            from arl.report.table import latex_text
+
+            lines.append(f"{{\\footnotesize {latex_text(legend(rows, metric))}\\par}}")
+        return "\n".join(lines) + "\n"
     raise ValueError(f"format '{fmt}' is not one of markdown, latex, csv")

@@ -1,4 +1,7 @@
-"""``arl bench WHAT [options]``: the benchmarks' command line (JSON lines on stdout, progress on stderr)."""
+"""``arl bench WHAT [options]``: the benchmarks' command line (JSON lines on stdout, progress on stderr).
+
+Each benchmark module (arl.bench.*) is imported when it runs: most load torch or the
+simulator, and ``arl --help`` must not wait for them."""
 
 from __future__ import annotations
 
@@ -54,6 +57,14 @@ def _pipeline(args):
     return pipeline.run(args.work, scale=args.scale, stages=args.stages, encoder=(args.encoders or [None])[0], **sizes)
 
 
+def _peak(args):
+    from arl.bench import peak
+
+    return peak.run(encoders=tuple(args.encoders or ["tiny_grid", "resnet34"]), objective=args.objectives[0],
+                    repeats=args.repeats, steps=args.steps, variants=args.variants,
+                    batch_size=args.batch_size)
+
+
 def _simple(module: str, **kw):
     def rows(args):
         from importlib import import_module
@@ -66,7 +77,11 @@ COMMANDS = {
     "device": (_simple("device"), "the device, torch and CPU the other figures come from"),
     "loader": (_loader, "loader images/s: one worker against bare JPEG decoding, or --workers N... on --data"),
     "train": (_train, "training images/s and arl-train's overhead over the bare step (--data: with the loader)"),
+    "peak": (_peak, "the pre-training step's GFLOP/s against the same convolutions and GEMMs alone; "
+                    "variants of the step (--variants) as ratios to it"),
     "sim": (_simple("sim", repeats="repeats"), "simulator frames/s per core by town, traffic and cameras"),
+    "render": (_simple("render", repeats="repeats"), "three cameras against stock highway-env intersection-v0's "
+                                                     "grayscale image (interleaved); ms per sensor"),
     "collect": (_simple("collect", repeats="repeats"), "arl-collect frames/s with 1 and 2 workers, bytes per frame"),
     "probe": (_simple("probe", repeats="repeats"), "a linear probe on 36,000 cached features; feature extraction"),
     "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(
@@ -84,17 +99,23 @@ def add_parser(sub) -> None:
     bench.add_argument("--data", help="loader, train: a dataset folder (loader default: synthetic shards)")
     bench.add_argument("--quick", action="store_true", help="drive: skip the full 300-episode benchmark")
     bench.add_argument("--encoders", nargs="+", help="train, drive: encoders (default tiny resnet34; train with --data "
-                                                      "resnet34); pipeline: the encoder instead of the scale's")
-    bench.add_argument("--steps", type=int, help="train: timed steps (default 30); pipeline: pre-training steps (300)")
+                                                      "resnet34; peak: tiny_grid resnet34); pipeline: the encoder "
+                                                      "instead of the scale's")
+    bench.add_argument("--steps", type=int, help="train: timed steps (default 30); pipeline: pre-training steps "
+                                                 "(300); peak: steps per timed repeat (default 2, resnet34 1)")
+    bench.add_argument("--variants", nargs="*", help="peak: variants of the step to time against it (default: all "
+                                                     "for tiny_grid, the cheap ones for resnet34; a bare --variants: "
+                                                     "none)")
     bench.add_argument("--workers", nargs="+", help="loader: worker counts to measure; train --data: data.num_workers "
                                                      "(default auto)")
-    bench.add_argument("--batch-size", type=int, help="loader, train --data, pipeline (default 120, the scale's)")
+    bench.add_argument("--batch-size", type=int, help="loader, train --data, pipeline (default 120, the scale's); "
+                                                       "peak (default 64, resnet34 8)")
     bench.add_argument("--cameras", nargs="+", default=["central", "left", "right"], help="loader, train --data")
     bench.add_argument("--modes", nargs="+", default=["frames", "pairs"], choices=["frames", "pairs"],
                        help="loader --workers: frames (BC) and/or (t, t+k) pairs (inverse, forward, ST-DIM)")
     bench.add_argument("--decode", nargs="+", default=["workers"], choices=["workers", "device"],
                        help="loader --workers, train --data: where JPEGs are decoded (data.decode)")
-    bench.add_argument("--objectives", nargs="+", default=["bc"], help="train --data")
+    bench.add_argument("--objectives", nargs="+", default=["bc"], help="train --data; peak: the first")
     bench.add_argument("--precision", nargs="+", help="train --data: trainer.precision values "
                                                        "(default bf16-mixed on a GPU, 32-true on a CPU)")
     bench.add_argument("--compile", nargs="+", default=["false"],
@@ -143,7 +164,7 @@ def main(args) -> None:
     """Prints each row as it comes; a pipeline row with ``ok: false`` ends with exit code 1."""
     if args.what == "pipeline" and not args.work:
         raise SystemExit("error: arl bench pipeline needs --work DIR")
-    if args.batch_size is None and args.what != "pipeline":
+    if args.batch_size is None and args.what not in ("pipeline", "peak"):  # peak: each encoder's own
         args.batch_size = 120
     failed = False
     with rows_out() as out:

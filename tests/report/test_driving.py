@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from arl.drive.report import driving_table, format_table
+from arl.report.driving import driving_table, format_table
 
 
 def _run(root, name, town, weather, traffic, success, red, agent=None, completion=None):
@@ -75,7 +75,7 @@ def test_a_car_that_met_no_light_has_no_light_rate(tmp_path):
         (d / "results.json").write_text(json.dumps({**r, "lights_passed": passed}))
     (row,) = driving_table([stuck])
     assert row["conditions"]["town02 new"]["tl"]["mean"] is None  # shown as "-", not 0
-    assert "| 0 ± 0 | - | - | - |" in format_table([row], "markdown")
+    assert "| 0 | - | - | - |" in format_table([row], "markdown")  # one run: its value alone
     (row,) = driving_table([stuck, moving])
     assert row["conditions"]["town02 new"]["tl"] == {"mean": 20.0, "std": 0.0, "n": 1}  # the light met
 
@@ -155,7 +155,7 @@ def test_report_labels_one_per_run_folder(runs, tmp_path):
     dirs, gt = runs
     args = ["arl-report", f"runs=[{dirs[0]},{gt}]", "progress=false"]
     table = run_cli(*args, "labels=[mine,'']", f"out_dir={tmp_path / 'report'}").stdout
-    assert "| mine | 80 ± 0 |" in table and "| affordances (ground_truth) |" in table
+    assert "| mine | 80 |" in table and "| affordances (ground_truth) |" in table
     proc = run_cli(*args, "labels=[mine]", f"out_dir={tmp_path / 'bad'}", check=False)
     assert proc.returncode != 0 and "labels: 1 given for 2 runs" in proc.stderr.strip().splitlines()[-1]
     assert not (tmp_path / "bad").exists()  # nothing written on bad input

@@ -3,12 +3,15 @@ entry points included: Hydra's search path plugin adds them)."""
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 
+import yaml
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, open_dict
+from hydra.errors import MissingConfigException
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from arl.config import conf_dir
 
@@ -40,9 +43,6 @@ def plugin_config(kind: str, name: str, *overrides: str) -> dict:
     """The ``<kind>`` section of its stage's config with ``<kind>=<name>``, resolved: the
     plugin's own yaml, wherever it ships (``overrides``: more of the stage's, such as
     ``model_ckpt=RUN`` for an agent)."""
-    from hydra.errors import MissingConfigException
-    from omegaconf import OmegaConf
-
     try:
         cfg = compose_stage(STAGE_OF[kind], f"{kind}={name}", *overrides)
     except MissingConfigException:
@@ -59,16 +59,12 @@ STAGE_CHECKS = {"train": "arl.train.run:check_config", "probe": "arl.probe.run:c
 
 def check_stage(stage: str, cfg: DictConfig):
     """Runs the stage's checks (``STAGE_CHECKS``) on ``cfg``; a bad key or value raises."""
-    import importlib
-
     module, function = STAGE_CHECKS[stage].split(":")
     return getattr(importlib.import_module(module), function)(cfg)
 
 
 def stage_groups(stage: str) -> list[str]:
     """The config groups ``conf/<stage>.yaml`` takes (its defaults list, Hydra's own left out)."""
-    import yaml
-
     defaults = yaml.safe_load((Path(conf_dir()) / f"{stage}.yaml").read_text()).get("defaults", [])
     return [next(iter(d)) for d in defaults if isinstance(d, dict) and next(iter(d)) != "hydra"]
 
