@@ -64,9 +64,14 @@ def test_same_bytes_whatever_the_worker_count(reference, tmp_path):
     assert json.loads((out / "manifest.json").read_text())["shards"] == read_manifest(reference)["shards"]
 
 
-def test_killed_run_resumes_to_the_same_bytes(reference, tmp_path):
+def test_killed_run_resumes_to_the_same_bytes(tmp_path):
+    """Episodes long enough (about a second each) that the kill lands between shards: with
+    the reference's 12 frames the whole run can end within one poll."""
+    longer = ("workers=1", "frames_per_episode=200")
+    reference = tmp_path / "reference"
+    collect(reference, *longer)
     out = tmp_path / "killed"
-    cmd = ["arl-collect", f"out_dir={out}", *SMALL, "workers=1"]
+    cmd = ["arl-collect", f"out_dir={out}", *SMALL, *longer]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and not (out / "shard-000000.tar").exists():
@@ -76,7 +81,7 @@ def test_killed_run_resumes_to_the_same_bytes(reference, tmp_path):
     assert not (out / "manifest.json").exists()
     finals = {p.name for p in out.glob("*.tar")}
     assert "shard-000000.tar" in finals and len(finals) < 3
-    collect(out, "workers=1")
+    collect(out, *longer)
     assert not list(out.glob(".*.tmp"))
     assert shard_bytes(out) == shard_bytes(reference)
 

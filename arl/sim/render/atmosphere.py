@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from arl.sim.render.camera import CameraRig
+from arl.sim.render.rig import CameraRig
 from arl.sim.render.ground import N_GROUND_CODES, N_VARIANTS, PUDDLE
 from arl.sim.render.palette import Palette
 from arl.sim.scene import GRASS, MATERIALS, ROAD

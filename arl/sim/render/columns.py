@@ -14,12 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from arl.sim.render import kernels
 from arl.sim.render.boxes import Boxes
-from arl.sim.render.camera import CameraRig
+from arl.sim.render.rig import CameraRig
 from arl.sim.render.pixels import clamp
 
 EMPTY = np.iinfo(np.int64).max
-_LOW = np.int64(0xFFFFFFFF)
+LOW = np.int64(0xFFFFFFFF)
 _DEPTH_SCALE = 64.0  # depth quantum: 1/64 m
 
 
@@ -41,18 +42,34 @@ def expand(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return owner, np.arange(owner.size) - starts[owner]
 
 
+def _bearings(b: Boxes, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per box, seen from ``origin``: inside its bounding circle, the circle's angular
+    half width, its bearing. Cameras on one mount (the paper's three) share them: they
+    are kept on the Boxes, which the cameras of one frame share."""
+    cache = b.__dict__.setdefault("_bearings", {})
+    key = (float(origin[0]), float(origin[1]))
+    if key not in cache:
+        px, py = b.x - origin[0], b.y - origin[1]
+        r = np.hypot(b.hl, b.hw)
+        d = np.hypot(px, py)
+        cache[key] = (d <= r, np.arcsin(np.minimum(r / np.maximum(d, 1e-9), 1.0)), np.arctan2(py, px))
+    return cache[key]
+
+
+def _yaw_cos_sin(b: Boxes) -> tuple[np.ndarray, np.ndarray]:
+    if "_yaw_cos_sin" not in b.__dict__:
+        b._yaw_cos_sin = (np.cos(b.yaw), np.sin(b.yaw))
+    return b._yaw_cos_sin
+
+
 def _column_ranges(rig: CameraRig, b: Boxes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Boxes whose bounding circle the camera sees, and the virtual columns it spans.
 
     The circle over-covers long boxes by a few columns; the per-column ray test then
     rejects those, which costs less than finding each box's exact angular extent.
     """
-    px, py = b.x - rig.origin[0], b.y - rig.origin[1]
-    r = np.hypot(b.hl, b.hw)
-    d = np.hypot(px, py)
-    within = d <= r
-    half = np.arcsin(np.minimum(r / np.maximum(d, 1e-9), 1.0))
-    off = np.arctan2(py, px) - rig.axis
+    within, half, bearing = _bearings(b, rig.origin)
+    off = bearing - rig.axis
     off -= np.round(off * (0.5 / np.pi)) * (2 * np.pi)
     seen = np.nonzero((np.abs(off) - half < rig.half_fov) | within)[0]
     off, half, within = off[seen] + rig.axis, half[seen], within[seen]
@@ -72,6 +89,8 @@ def cast(rig: CameraRig, b: Boxes, near: float = 0.3) -> tuple[np.ndarray, Pairs
     if len(seen) == 0:
         return vbuf, Pairs(*(np.zeros(0, np.intp),) * 5)
     count = np.maximum(c1 - c0, 0)
+    if kernels.ready():
+        return vbuf, _cast_compiled(rig, b, seen, c0, c1, int(count.sum()), near, vbuf)
     box, k = expand(count)
     box, c0 = seen[box], np.repeat(c0, count)
     col = c0 + k
@@ -116,5 +135,17 @@ def cast(rig: CameraRig, b: Boxes, near: float = 0.3) -> tuple[np.ndarray, Pairs
     return vbuf, pairs
 
 
+def _cast_compiled(rig: CameraRig, b: Boxes, seen, c0, c1, total: int, near: float, vbuf) -> Pairs:
+    """The per-pair pass of :func:`cast` in kernels.cast (the same pairs, keys and z-buffer)."""
+    box, side = np.empty(total, np.intp), np.empty(total, np.intp)
+    a, s, width = np.empty(total), np.empty(total), np.empty(total)
+    cos_yaw, sin_yaw = _yaw_cos_sin(b)
+    m = kernels.cast(seen.astype(np.int64), c0.astype(np.int64), c1.astype(np.int64), b.x, b.y, cos_yaw,
+                     sin_yaw, b.hl, b.hw, b.zb, b.zt, float(rig.origin[0]), float(rig.origin[1]),
+                     float(rig.origin[2]), rig.col_cos, rig.col_sin, float(rig.k_top), float(rig.dk),
+                     float(rig.vh), int(rig.vw), float(near), _DEPTH_SCALE, vbuf, box, a, side, s, width)
+    return Pairs(box[:m], a[:m], side[:m], s[:m], width[:m])
+
+
 def pair_of(keys: np.ndarray) -> np.ndarray:
-    return keys & _LOW
+    return keys & LOW

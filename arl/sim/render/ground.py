@@ -100,15 +100,21 @@ class GroundRaster:
             inside = (np.abs(lx) <= hl) & (np.abs(ly) <= hw)
             g[r0:r1, c0:c1][inside] = BUILDING_CODE
 
-    def lookup(self, ego: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-        """Codes under ego-frame points (px forward, py left) for the ego pose."""
+    def pose(self, ego: np.ndarray) -> tuple[np.float32, np.float32, np.float32, np.float32]:
+        """float32 (cos, sin, col offset, row offset): the map of ego-frame points to cells,
+        ``col = cos * px - sin * py + col offset``, ``row = sin * px + cos * py + row offset``."""
         x, y, yaw = float(ego[0]), float(ego[1]), float(ego[2])
         f = np.float32
-        c, s, k = f(np.cos(yaw) / self.res), f(np.sin(yaw) / self.res), 1.0 / self.res
+        k = 1.0 / self.res
+        return f(np.cos(yaw) / self.res), f(np.sin(yaw) / self.res), f((x - self.x0) * k), f((y - self.y0) * k)
+
+    def lookup(self, ego: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+        """Codes under ego-frame points (px forward, py left) for the ego pose."""
+        c, s, col0, row0 = self.pose(ego)
         col = c * px - s * py
-        col += f((x - self.x0) * k)
+        col += col0
         row = s * px + c * py
-        row += f((y - self.y0) * k)
+        row += row0
         np.minimum(np.maximum(col, 0, out=col), self.cols - 1, out=col)
         np.minimum(np.maximum(row, 0, out=row), self.rows - 1, out=row)
         flat = row.astype(np.int32) * np.int32(self.cols) + col.astype(np.int32)

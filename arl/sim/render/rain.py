@@ -44,5 +44,14 @@ def apply(img: np.ndarray, overlay: tuple[np.ndarray, np.ndarray]) -> None:
         img[idx] = pack((px + (_STREAK - px) * a[:, None]).astype(np.uint8))
 
 
+def apply_rgb(rgb: np.ndarray, overlay: tuple[np.ndarray, np.ndarray]) -> None:
+    """:func:`apply` on a flat uint8 [n * 3] RGB image, in place (the same pixels)."""
+    idx, a = overlay
+    if idx.size:
+        px = rgb.reshape(-1, 3)
+        blend = px[idx].astype(np.float32)
+        px[idx] = (blend + (_STREAK - blend) * a[:, None]).astype(np.uint8)
+
+
 def pick(time_s: float, seed: int) -> int:
     return (int(np.floor(time_s * FPS)) * 5 + seed) % N_OVERLAYS

@@ -11,10 +11,13 @@ shaded) so that a red light stays red in every weather.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from arl.sim.render import kernels
 from arl.sim.render.boxes import BUILDING, HEAD, PEDESTRIAN, VEHICLE, Boxes
-from arl.sim.render.camera import CameraRig
+from arl.sim.render.rig import CameraRig
 from arl.sim.render.columns import Pairs
 from arl.sim.render.palette import Palette
 from arl.sim.render.pixels import clamp
@@ -64,9 +67,11 @@ for _body, _glass in (("car", _CAR_GLASS), ("van", _VAN_GLASS)):  # lamp columns
         _CATALOGUE[f"{_body}_{_lamp}_glass"] = _strip(False, [_WHEELS, _band, _glass])
 STRIP = {name: i for i, name in enumerate(_CATALOGUE)}
 assert all(STRIP[f"{k}_glass"] == STRIP[k] + 1 for k in ("car_head", "car_tail", "van_head", "van_tail"))
-_STRIPS = np.concatenate(list(_CATALOGUE.values()))
+STRIPS = np.concatenate(list(_CATALOGUE.values()))
 _LAMP_SLOT = {RED: 1, YELLOW: 2, GREEN: 3}
 N_SLOTS = 5
+assert sorted(_LAMP_SLOT) == [0, 1, 2]
+_LAMP_SLOTS = np.array([_LAMP_SLOT[s] for s in range(3)], np.int64)
 
 
 def box_slots(b: Boxes, palette: Palette) -> tuple[np.ndarray, np.ndarray]:
@@ -79,6 +84,13 @@ def box_slots(b: Boxes, palette: Palette) -> tuple[np.ndarray, np.ndarray]:
     cached = getattr(b, "_slots", None)
     if cached is not None:
         return cached
+    if kernels.ready():
+        slots, emissive = np.empty((N_SLOTS, 3, len(b)), np.float32), np.empty((N_SLOTS, len(b)), bool)
+        consts = np.array([palette.window, _GLASS, _DARK, _HEADLIGHT, _TAIL, _SKIN, _HAIR,
+                           *(_LIT[s] for s in range(3)), *(_UNLIT[s] for s in range(3))], np.float32)
+        kernels.box_slots(b.cat, b.kind, b.color, consts, _LAMP_SLOTS, slots, emissive)
+        b._slots = (slots, emissive)
+        return b._slots
     cat, kind = b.cat, b.kind
     base = b.color.T.astype(np.float32)  # [3, n]
     slots = np.repeat(base[None], N_SLOTS, 0)
@@ -143,14 +155,35 @@ def pair_strips(pairs: Pairs, b: Boxes) -> tuple[np.ndarray, np.ndarray]:
     return strip, scale
 
 
-def shade(rig: CameraRig, pix: np.ndarray, p: np.ndarray, pairs: Pairs, b: Boxes,
-          w: Weather, palette: Palette, ego_yaw: float) -> np.ndarray:
-    """Packed colours (see arl.sim.render.pixels) of covered pixels ``pix`` of pairs ``p``."""
+@dataclass
+class PairLook:
+    """Per pair, what shading one of its pixels needs: its lit and hazed slot colours
+    (``packed[slot * n + pair]``, see arl.sim.render.pixels) and how a pixel's slope
+    maps to a level of its strip (``strip``: the strip's offset in ``STRIPS``)."""
+
+    packed: np.ndarray
+    strip: np.ndarray
+    a: np.ndarray  # level = slope * a - c0, except on the pairs marked ``low``
+    c0: np.ndarray
+    zb: np.ndarray  # bottom and top relative to the camera height
+    zt: np.ndarray
+    near: np.ndarray
+    scale: np.ndarray
+    low: np.ndarray  # a low box shows its roof (or a high one its underside) here
+
+    @property
+    def n(self) -> int:
+        return len(self.near)
+
+
+def pair_look(rig: CameraRig, pairs: Pairs, b: Boxes, w: Weather, palette: Palette, ego_yaw: float) -> PairLook:
+    """The per-pair half of :func:`shade`."""
+    if kernels.ready():
+        return _pair_look_compiled(rig, pairs, b, w, palette, ego_yaw)
     cz = rig.origin[2]
     strip, scale = pair_strips(pairs, b)
     box_rgb, box_emissive = box_slots(b, palette)
     slots, emissive = box_rgb[:, :, pairs.box], box_emissive[:, pairs.box]
-    n = len(pairs.box)
     near = pairs.near
     zb = b.zb[pairs.box] - cz
     zt = b.zt[pairs.box] - cz
@@ -165,20 +198,52 @@ def shade(rig: CameraRig, pix: np.ndarray, p: np.ndarray, pairs: Pairs, b: Boxes
     out = np.where(emissive[:, None, :], slots * f, slots * lit) + haze
     c = clamp(out, 0, 255).astype(np.uint32)
     packed = (c[:, 0] | (c[:, 1] << 8) | (c[:, 2] << 16)).ravel()  # [slot * n + pair]
+    low = (zt < 0) | (zb > 0)
+    return PairLook(packed, (strip * LEVELS).astype(np.intp), near * scale, zb * scale, zb, zt, near,
+                    scale, low)
 
+
+assert (BUILDING, VEHICLE, PEDESTRIAN, HEAD) == (0, 1, 2, 4) and (VAN, MOTORBIKE, BICYCLE) == (1, 2, 3)
+_STRIP_IDS = np.array([STRIP[k] for k in ("windows", "wall", "van", "car", "pillar", "van_head", "car_head", "van_tail",
+                                          "car_tail", "two_wheeler", "pedestrian", "lamps")], np.int64)
+
+
+def _pair_look_compiled(rig: CameraRig, pairs: Pairs, b: Boxes, w: Weather, palette: Palette,
+                        ego_yaw: float) -> PairLook:
+    """pair_look by kernels.pair_geometry and kernels.pair_colours, cos and exp in numpy."""
+    n = len(pairs.box)
+    box = pairs.box.astype(np.int64)
+    strip, low = np.empty(n, np.intp), np.empty(n, bool)
+    a, c0, zb, zt, scale, facing, haze_arg = (np.empty(n) for _ in range(7))
+    kernels.pair_geometry(box, pairs.side.astype(np.int64), pairs.s, pairs.width, pairs.near, b.cat, b.kind, b.yaw,
+                          b.zb, b.zt, float(rig.origin[2]), _SIDE_NORMAL, float(w.sun_azimuth - ego_yaw),
+                          float(rig.row_k[-1]), float(rig.row_k[0]), -1.0 / w.visibility, _STRIP_IDS, LEVELS,
+                          _METRIC, LAMP_HALF, strip, a, c0, zb, zt, scale, low, facing, haze_arg)
+    f = np.exp(haze_arg).astype(np.float32)
+    box_rgb, box_emissive = box_slots(b, palette)
+    packed = np.empty(N_SLOTS * n, np.uint32)
+    kernels.pair_colours(box, np.cos(facing), f, box_rgb, box_emissive,
+                         float(w.direct * np.cos(w.sun_elevation)), float(w.ambient),
+                         np.asarray(w.light, np.float32), np.asarray(w.haze, np.float32), packed)
+    return PairLook(packed, strip, a, c0, zb, zt, pairs.near, scale, low)
+
+
+def shade(rig: CameraRig, pix: np.ndarray, p: np.ndarray, pairs: Pairs, b: Boxes,
+          w: Weather, palette: Palette, ego_yaw: float) -> np.ndarray:
+    """Packed colours (see arl.sim.render.pixels) of covered pixels ``pix`` of pairs ``p``."""
+    look = pair_look(rig, pairs, b, w, palette, ego_yaw)
+    n, near, scale, zb, zt = look.n, look.near, look.scale, look.zb, look.zt
     k = rig.slope[pix]
     # level = (k * rho - zb) * scale with rho the pair's entry distance, except where a
     # low box shows its roof (or a high one its underside): there rho depends on k.
-    a, c0 = near * scale, zb * scale
-    level = k * a[p] - c0[p]
-    low = (zt < 0) | (zb > 0)
-    if low.any():
-        sel = np.nonzero(low[p])[0]
+    level = k * look.a[p] - look.c0[p]
+    if look.low.any():
+        sel = np.nonzero(look.low[p])[0]
         q = p[sel]
         kl, rl = k[sel], near[q]
         with np.errstate(divide="ignore", invalid="ignore"):  # the unused branch may divide by 0
             rho = np.where(kl * rl > zt[q], zt[q] / kl, np.where(kl * rl < zb[q], zb[q] / kl, rl))
         level[sel] = (kl * rho - zb[q]) * scale[q]
     level = clamp(level.astype(np.intp), 0, LEVELS - 1)
-    slot = _STRIPS[(strip * LEVELS)[p] + level].astype(np.intp)
-    return packed[slot * n + p]
+    slot = STRIPS[look.strip[p] + level].astype(np.intp)
+    return look.packed[slot * n + p]

@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from arl.sim.render import kernels
 from arl.sim.render.boxes import Boxes, dynamic_boxes, static_boxes, to_ego
 from arl.sim.render.ground import GroundRaster
 from arl.sim.render.palette import Palette, palette_for
@@ -61,10 +62,25 @@ class PreparedTown:
         key += np.array([building_range, object_range]).tobytes()
         if self._last is None or self._last[0] != key:
             ego = np.asarray(frame.ego, np.float64)
-            boxes = Boxes.concat([to_ego(self.static_boxes(frame), ego, building_range),
-                                  to_ego(dynamic_boxes(frame), ego, object_range)])
+            parts = ((self.static_boxes(frame), building_range), (dynamic_boxes(frame), object_range))
+            if kernels.ready():
+                boxes = _to_ego_compiled(parts, ego)
+            else:
+                boxes = Boxes.concat([to_ego(b, ego, reach) for b, reach in parts])
             self._last = (key, boxes)
         return self._last[1]
+
+
+def _to_ego_compiled(parts, ego: np.ndarray) -> Boxes:
+    """``Boxes.concat([to_ego(b, ego, reach) for b, reach in parts])`` by kernels.to_ego."""
+    ex, ey, eyaw = float(ego[0]), float(ego[1]), float(ego[2])
+    c, s = np.cos(eyaw), np.sin(eyaw)
+    out = np.empty((sum(len(b) for b, _ in parts), 12))
+    k = 0
+    for b, reach in parts:
+        k += kernels.to_ego(np.ascontiguousarray(b.m, np.float64), ex, ey, eyaw, float(c), float(s),
+                            float(reach), out, k)
+    return Boxes(out[:k])
 
 
 _CACHE: dict[int, tuple[weakref.ref, PreparedTown]] = {}

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from arl.sim.render import rain
+from arl.sim.render import kernels, rain
 from arl.sim.render.atmosphere import N_CODES, SKY_CODE, distance_bins, elevation_bins, ground_table
 from arl.sim.render.boxes import Boxes
-from arl.sim.render.camera import CameraRig, CameraSpec
-from arl.sim.render.columns import EMPTY, cast, pair_of
+from arl.sim.render.rig import CameraRig, CameraSpec
+from arl.sim.render.columns import EMPTY, LOW, cast, pair_of
 from arl.sim.render.pixels import pack, unpack
-from arl.sim.render.surfaces import shade
+from arl.sim.render.surfaces import LEVELS, STRIPS, PairLook, pair_look, shade
 from arl.sim.render.town import PreparedTown, prepare
 from arl.sim.scene import FrameState, StaticScene
 from arl.sim.weather import get_weather
@@ -35,6 +35,11 @@ class CameraView:
         self._sky_idx = elevation_bins(self.rig.elevation) * N_CODES + SKY_CODE
         self._ground_base = distance_bins(self.rig.ground_dist) * N_CODES
         self._looks: dict[str, tuple] = {}
+        # Without roll the ground rays are the rows below the horizon: one run of pixels
+        # at the end, which the compiled pass relies on (None: not so, numpy path only).
+        gp = self.rig.ground_pix
+        n = self.rig.shape[0] * self.rig.shape[1]
+        self._ground_start = n - gp.size if np.array_equal(gp, np.arange(n - gp.size, n)) else None
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -59,6 +64,8 @@ class CameraView:
     def render(self, frame: FrameState, weather: str) -> np.ndarray:
         if self.town is None:
             raise RuntimeError("call setup(static) before render()")
+        if self._ground_start is not None and kernels.ready():
+            return self._render_compiled(frame, weather)
         w, table, streaks = self._look(weather)
         rig = self.rig
         idx = self._sky_idx.copy()
@@ -76,3 +83,28 @@ class CameraView:
         if streaks:
             rain.apply(img, streaks[rain.pick(frame.time_s, self.rain_seed)])
         return unpack(img).reshape(self.shape)
+
+    def _render_compiled(self, frame: FrameState, weather: str) -> np.ndarray:
+        """The same pixels as the numpy path of :meth:`render`, by kernels.compose."""
+        w, table, streaks = self._look(weather)
+        rig, ground = self.rig, self.town.ground
+        b = self.boxes(frame)
+        vbuf, pairs = cast(rig, b)
+        look = (pair_look(rig, pairs, b, w, self.town.palette, float(frame.ego[2])) if len(pairs.box)
+                else _empty_look())
+        gc, gs, col0, row0 = ground.pose(frame.ego)
+        out = np.empty(rig.warp.size * 3, np.uint8)
+        kernels.compose(out, vbuf, rig.warp, EMPTY, LOW,
+                        self._ground_start, rig.ground_x, rig.ground_y, gc, gs, col0, row0,
+                        np.float32(ground.cols - 1), np.float32(ground.rows - 1), np.int32(ground.cols),
+                        ground.codes, self._ground_base, self._sky_idx, table,
+                        rig.slope, look.a, look.c0, look.zb, look.zt, look.near, look.scale, look.low,
+                        look.strip, STRIPS, LEVELS, look.packed, look.n)
+        if streaks:
+            rain.apply_rgb(out, streaks[rain.pick(frame.time_s, self.rain_seed)])
+        return out.reshape(self.shape)
+
+
+def _empty_look() -> PairLook:
+    f = np.zeros(0)
+    return PairLook(np.zeros(0, np.uint32), np.zeros(0, np.intp), f, f, f, f, f, f, np.zeros(0, bool))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from arl.sim.render.camera import CameraRig, CameraSpec
+from arl.sim.render.rig import CameraRig, CameraSpec
 
 
 def test_effective_intrinsics_of_the_cropped_reference_camera():

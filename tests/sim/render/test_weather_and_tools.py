@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from arl.sim.render import bench, sheet
+from arl.bench import render as bench
+from arl.sim.render import sheet
 from arl.sim.render.rain import N_OVERLAYS, overlays, pick
 from arl.sim.scene import NEW_WEATHERS, TRAIN_WEATHERS, WEATHERS
 from arl.sim.weather import get_weather
@@ -44,3 +45,12 @@ def test_contact_sheet_has_a_row_per_town_weather_frame(tmp_path):
     img.save(tmp_path / "sheet.png")
     loaded = Image.open(tmp_path / "sheet.png")
     assert loaded.size[1] > 4 * 88 and loaded.size[0] > 3 * 200 + 88
+
+
+def test_versus_highway_env_reports_interleaved_ratios():
+    pytest.importorskip("highway_env")
+    row = bench.versus_highway_env(repeats=1, seconds=0.01)
+    assert row["name"] == "render_vs_highway_env"
+    for key in ("stock", "per_sim_step", "render_only", "compiled_over_numpy_render"):
+        assert row[key]["ratio"] > 0 and row[key]["min"] <= row[key]["ratio"] <= row[key]["max"]
+    assert all(v > 0 for v in row["fps"].values())

@@ -1,4 +1,4 @@
-"""Ray geometry of a camera rigid to the ego, computed once per camera.
+"""The camera rig: ray geometry of a camera rigid to the ego, computed once per camera.
 
 Because the camera never moves relative to the ego, everything that depends only on
 the pixel (its ray, where that ray meets the flat ground, how far away that is, its
