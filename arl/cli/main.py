@@ -1,4 +1,7 @@
-"""The ``arl`` command: plugins, data tools and benchmarks (stages are ``arl-*`` apps)."""
+"""The ``arl`` command: plugins, data tools and benchmarks (stages are ``arl-*`` apps).
+
+Each subcommand imports its module when it runs (lazily: ``arl plugins`` and ``arl data
+check`` must not wait for lightning, matplotlib or scipy)."""
 
 from __future__ import annotations
 
@@ -6,7 +9,7 @@ import argparse
 import sys
 import warnings
 
-from arl.bench.cli import add_parser as add_bench_parser
+from arl.cli.bench import add_parser as add_bench_parser
 from arl.cli.errors import friendly_errors
 from arl.cli.quiet import quiet
 
@@ -26,28 +29,16 @@ def _data_synth(args) -> None:
 
 
 def _data_check(args) -> None:
-    from arl.data.check import check_dataset, problem_lines
-    from arl.data.format import read_manifest
+    from arl.data.check import check_folder
 
-    problems = check_dataset(args.data, progress=args.progress)
-    for line in problem_lines(problems, args.max_per_file):
+    verdict = check_folder(args.data, args.max_per_file, args.min_positives, args.min_positive_episodes,
+                           args.min_regime_frames, progress=args.progress)
+    for line in verdict.lines:
         print(line)
-    if problems:
-        print(f"problems: {len(problems)}", file=sys.stderr)
+    if verdict.failure:
+        print(verdict.failure, file=sys.stderr)
         raise SystemExit(1)
-    m = read_manifest(args.data)
-    thresholds = {"min_positives": args.min_positives, "min_positive_episodes": args.min_positive_episodes,
-                  "min_regime_frames": args.min_regime_frames}
-    if any(thresholds.values()):
-        from arl.data.stats import dataset_stats, shortfalls
-
-        short = shortfalls(dataset_stats(args.data, progress=args.progress), **thresholds)
-        for line in short:
-            print(f"{args.data}: {line}")
-        if short:
-            print(f"shortfalls: {len(short)}", file=sys.stderr)
-            raise SystemExit(1)
-    print(f"{len(m['shards'])} shards, {m['frames']} frames: ok")
+    print(verdict.ok)
 
 
 def _data_stats(args) -> None:
@@ -109,6 +100,12 @@ def _findings(args) -> None:
     print(write(args.experiments, args.scale, args.out, args.ground_truth, borrowed), end="")
 
 
+def _summary(args) -> None:
+    from arl.report.summary import write
+
+    print(f"wrote {write(args.experiment, open_it=args.open)}")
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="arl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -143,6 +140,12 @@ def parser() -> argparse.ArgumentParser:
                           "(e.g. table4_data_ablation:five hours labels, 50 h data=.../table3_driving_cpu/drive/bc)")
     fnd.add_argument("--out", default="findings.md")
     fnd.set_defaults(func=_findings)
+
+    summ = sub.add_parser("summary", help="one HTML page of an experiment folder: its tables, loss curves, "
+                                          "attention maps and driving clips (EXPERIMENT/summary.html)")
+    summ.add_argument("experiment", help="an arl-experiment folder, e.g. runs/experiments/quickstart_mini")
+    summ.add_argument("--open", action="store_true", help="open the page in the default browser")
+    summ.set_defaults(func=_summary)
 
     data = sub.add_parser("data", help="dataset tools")
     dsub = data.add_subparsers(dest="data_command", required=True)

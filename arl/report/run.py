@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import logging
 from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig
 
 from arl.config import ConfigError
-from arl.report.probes import probe_table
-from arl.report.table import to_csv, to_latex, to_markdown
+from arl.report.driving import driving_table, format_table, results_files
+from arl.report.probes import find_runs, probe_table
+from arl.report.table import SMOKE_NOTE, latex_text, smoke_scale, to_csv, to_latex, to_markdown
 from arl.schema.report import Report
 from arl.schema.typed import typed
 
@@ -32,19 +34,41 @@ def tables(kind: str, folders: list[str], title: str, progress: bool | None = Fa
         if labels:
             raise ConfigError("labels: row names are for driving tables; these are probe runs (named by their label)")
         rows, columns = probe_table(folders, progress)
-        return {"md": to_markdown(rows, columns, title), "tex": to_latex(rows, columns, title),
+        note = SMOKE_NOTE if smoke_scale(_probe_sources(folders)) else ""
+        return {"md": to_markdown(rows, columns, title, note), "tex": to_latex(rows, columns, title, note),
                 "csv": to_csv(rows, columns)}
     if kind == "drive":
-        from arl.drive.report import driving_table, format_table
         rows = driving_table(folders, progress=progress, labels=labels)
         if not rows:
             raise FileNotFoundError(f"no arl-drive runs (results.json) under {', '.join(folders)}")
+        note = f"\n{SMOKE_NOTE}\n" if smoke_scale(_drive_sources(folders)) else ""
         md = format_table(rows, "markdown")
         md = f"**{title}**\n\n{md}" if title else md
-        completion = format_table(driving_table(folders, "route_completion", labels=labels), "markdown")
-        return {"md": f"{md}\nMean route completion (%):\n\n{completion}", "tex": format_table(rows, "latex"),
+        completion = format_table(driving_table(folders, "route_completion", labels=labels), "markdown",
+                                  "route_completion")
+        tex = format_table(rows, "latex")
+        if note:
+            tex += f"{{\\footnotesize {latex_text(SMOKE_NOTE)}\\par}}\n"
+        return {"md": f"{md}\nMean route completion (%):\n\n{completion}{note}", "tex": tex,
                 "csv": format_table(rows, "csv")}
     raise ConfigError(f"kind: '{kind}' is not one of auto, probe, drive, loss")
+
+
+def _probe_sources(folders: list[str]) -> list[str]:
+    """The run folders, their data sets and encoders: what says a table's scale."""
+    out = list(folders)
+    for run in find_runs(folders):
+        about = json.loads((run / "probe.json").read_text())
+        out += [str(run), *(str(about.get(k) or "") for k in ("train", "test", "encoder_ckpt"))]
+    return out
+
+
+def _drive_sources(folders: list[str]) -> list[str]:
+    out = list(folders)
+    for path in results_files(folders):
+        agent = json.loads(path.read_text()).get("agent")
+        out += [str(path.parent), str(agent.get("model_ckpt") or "") if isinstance(agent, dict) else ""]
+    return out
 
 
 def _labels(cfg: DictConfig, folders: list[str]) -> list[str]:
