@@ -73,6 +73,9 @@ class Affordance:
         return {}
 
     def loss(self, output: torch.Tensor, target: torch.Tensor, stats: dict) -> torch.Tensor:
+        """``stats``: what ``fit_statistics`` returned, and, while fine-tuning with
+        ``balance=standing``, ``sample_weight`` (one weight per frame of the batch) for a
+        class affordance; a loss that ignores it keeps its own weighting."""
         raise NotImplementedError
 
     def predict(self, output: torch.Tensor) -> torch.Tensor:
@@ -134,6 +137,9 @@ class ClassAffordance(Affordance):
         return {"class_weights": counts.sum() / (self.outputs * counts.clamp(min=1))}
 
     def loss(self, output, target, stats):
+        weight = stats.get("sample_weight")  # per frame, from arl-probe's balance=standing
+        if weight is not None:
+            return (F.cross_entropy(output, target.long(), reduction="none") * weight).sum() / weight.sum()
         return F.cross_entropy(output, target.long(), weight=stats.get("class_weights"))
 
     def predict(self, output):
@@ -223,7 +229,7 @@ class AngleAffordance(RegressionAffordance):
 def f1_positive(target: torch.Tensor, prediction: torch.Tensor) -> float | None:
     """F1 of the positive class, in [0, 1]; None (null in metrics.json, "–" in tables) when
     the test set has no positive: F1 is then 0 whatever the model does, and says nothing."""
-    from torchmetrics.functional.classification import binary_f1_score
+    from torchmetrics.functional.classification import binary_f1_score  # lazy: seconds to import
 
     if not bool(target.bool().any()):
         return None

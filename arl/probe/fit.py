@@ -12,6 +12,7 @@ from torch.nn import functional as F
 from tqdm import tqdm
 
 from arl.config import ConfigError
+from arl.data.format import STANDING_MPS
 from arl.nn.encoder import mlp
 from arl.nn.threads import torch_threads
 from arl.probe.labels import labels_of_batch
@@ -27,6 +28,26 @@ def total_loss(affordances, outputs: dict, labels: dict, stats: dict) -> tuple[t
 
 def fit_statistics(affordances, labels: dict) -> dict:
     return {a.name: a.fit_statistics(labels[a.name]) for a in affordances}
+
+
+def standing_weights(affordances, labels: dict, standing: torch.Tensor) -> dict[str, torch.Tensor]:
+    """``balance=standing``: per class affordance, a (moving/standing, class) table of
+    weights, each cell the inverse of its frequency (1 everywhere for a set whose classes
+    are balanced and say nothing of whether the car stands).
+
+    Weighted so, a label is independent of standing: the speed input can no longer stand
+    in for the picture (a standing car "means" a stop in the expert's data, and a head
+    that learns it holds the car at its spawn point), which is Kamiran and Calders'
+    reweighing (2012) with standing as the attribute to decorrelate."""
+    stratum = standing.long()
+    tables = {}
+    for a in affordances:
+        if a.kind not in ("binary", "classes"):
+            continue
+        counts = torch.zeros(2, a.outputs)
+        counts.index_put_((stratum, labels[a.name].long()), torch.ones(len(stratum)), accumulate=True)
+        tables[a.name] = counts.sum() / (counts.numel() * counts.clamp(min=1))
+    return tables
 
 
 class FusedLinear(torch.nn.Module):
@@ -108,7 +129,8 @@ def check_finetune_options(cfg) -> None:
     """The measures against the inertia problem act on fine-tuning's batches: a linear
     probe (cached features) would ignore them, and only the joint heads see a speed to drop."""
     used = [(key, value) for key, value in (("speed_loss", cfg.speed_loss), ("speed_dropout", cfg.speed_dropout),
-                                            ("augment.name", cfg.augment.name)) if value not in (0, "none")]
+                                            ("augment.name", cfg.augment.name), ("balance", cfg.balance))
+            if value not in (0, "none", "label")]
     if used and cfg.mode != "finetune":
         key, value = used[0]
         raise ConfigError(f"{key}: {value} trains only with mode=finetune, not mode={cfg.mode} "
@@ -131,14 +153,17 @@ class FineTuner(L.LightningModule):
     alone (CILRS), so the picture must carry motion; ``speed_dropout`` is the share of
     training frames whose heads see the speed held at 0 (as ``inputs=no_speed`` always
     does), so a stop must be found in the picture too; ``augment`` changes each training
-    image's colours (arl.probe.augment). Their draws come from ``seed``; evaluation sees
-    neither dropout nor augmentation.
+    image's colours (arl.probe.augment); ``balance`` (``standing_weights``' tables) weighs
+    each frame of a class affordance by its (standing, label) cell, the standing read from
+    the true speed. Their draws come from ``seed``; evaluation sees neither dropout nor
+    augmentation.
     """
 
     def __init__(self, model, stats: dict, lr: float, lr_milestones, lr_gamma: float, freeze_bn: bool,
-                 speed_loss: float = 0.0, speed_dropout: float = 0.0, augment=None, seed: int = 0):
+                 speed_loss: float = 0.0, speed_dropout: float = 0.0, augment=None, seed: int = 0,
+                 balance: dict[str, torch.Tensor] | None = None):
         super().__init__()
-        self.model, self.stats = model, stats
+        self.model, self.stats, self.balance = model, stats, balance or {}
         self.lr, self.lr_milestones, self.lr_gamma, self.freeze_bn = lr, list(lr_milestones), lr_gamma, freeze_bn
         self.speed_loss, self.speed_dropout, self.augment, self.seed = speed_loss, speed_dropout, augment, seed
         self.speed_head = speed_branch(model.encoder.image_dim) if speed_loss > 0 else None
@@ -158,6 +183,7 @@ class FineTuner(L.LightningModule):
 
     def training_step(self, batch, batch_idx):
         image, speed = batch["image"], batch["speed"]
+        standing = (speed.reshape(-1) < STANDING_MPS).long()
         if self.augment is not None:
             image = self.augment(image, self.generator())
         if self.speed_dropout > 0:
@@ -168,6 +194,8 @@ class FineTuner(L.LightningModule):
         labels = {k: v.to(self.device) for k, v in
                   labels_of_batch(self.model.affordances, batch["meta"], batch["key"], batch["url"]).items()}
         stats = {k: {s: t.to(self.device) for s, t in v.items()} for k, v in self.stats.items()}
+        for name, table in self.balance.items():
+            stats[name]["sample_weight"] = table.to(self.device)[standing.to(self.device), labels[name].long()]
         loss, parts = total_loss(self.model.affordances, self.model.forward_features(z), labels, stats)
         if self.speed_head is not None:  # the true speed, whether or not the heads saw it
             parts["speed"] = F.l1_loss(self.speed_head(feat).reshape(-1), batch["speed"].float().reshape(-1))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import torch
 
-from arl.data.format import DatasetError
+from arl.data.format import STANDING_MPS, DatasetError
 from arl.data.scan import dataset_samples
 from arl.data.values import label_problem
 from arl.registry import registry
@@ -57,3 +57,8 @@ def read_labels(folder: str | Path, affordances) -> dict[str, torch.Tensor]:
         keys.append(raw["__key__"])
         where.append(str(folder / shard["name"]))
     return labels_of_batch(affordances, metas, keys, where)
+
+
+def read_standing(folder: str | Path) -> torch.Tensor:
+    """Whether the car stands (``STANDING_MPS``) in each frame, in file order."""
+    return torch.tensor([meta["speed"] < STANDING_MPS for _, _, meta in dataset_samples(Path(folder))])

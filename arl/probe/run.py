@@ -25,12 +25,15 @@ from arl.data.format import read_manifest
 from arl.nn.load import encoder_spec, load_encoder
 from arl.probe.features import cached_features
 from arl.probe.augment import build_augment
-from arl.probe.fit import FineTuner, check_finetune_options, fit_linear, fit_statistics, predict_stream
-from arl.probe.labels import read_labels
+from arl.probe.fit import (FineTuner, check_finetune_options, fit_linear, fit_statistics, predict_stream,
+                           standing_weights)
+from arl.probe.labels import read_labels, read_standing
 from arl.probe.model import AffordanceModel, affordances_by_name
+from arl.registry import registry
 from arl.report.table import metric_values
 from arl.schema.probe import Probe
 from arl.schema.typed import typed
+from arl.train.trainer import build_trainer, check_trainer_config
 
 log = logging.getLogger("arl.probe")
 
@@ -61,8 +64,6 @@ def evaluate(affordances, outputs: dict, labels: dict) -> tuple[dict, dict]:
 
 def check_columns(affordance, metrics: dict) -> None:
     """Every number an affordance measures has a column in the report."""
-    from arl.registry import registry
-
     declared = {c.key for c in affordance.columns()}
     for path, value in metric_values(metrics).items():
         if path not in declared:
@@ -106,8 +107,6 @@ def device_of(cfg: DictConfig) -> str:
 
 def check_config(cfg: DictConfig) -> DictConfig:
     """The config typed (arl.schema.probe); the fine-tuning trainer's keys Lightning's."""
-    from arl.train.trainer import check_trainer_config
-
     cfg = typed(cfg, Probe)
     check_finetune_options(cfg)
     check_trainer_config(cfg)
@@ -139,13 +138,13 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         labels, keys = test["labels"], test["keys"]
         n_train = len(train["z"])
     else:
-        from arl.train.trainer import build_trainer
-
         train_labels = read_labels(data.train, affordances)
         n_train = len(next(iter(train_labels.values())))
+        balance = (standing_weights(affordances, train_labels, read_standing(data.train))
+                   if cfg.balance == "standing" else None)
         tuner = FineTuner(model, fit_statistics(affordances, train_labels), freeze_bn=bool(cfg.freeze_bn),
                           speed_loss=cfg.speed_loss, speed_dropout=cfg.speed_dropout,
-                          augment=build_augment(cfg.augment), seed=cfg.seed, **optim)
+                          augment=build_augment(cfg.augment), seed=cfg.seed, balance=balance, **optim)
         dm = ShardDataModule(data.train, batch_size=cfg.batch_size, num_workers=data.num_workers,
                              shuffle_buffer=data.shuffle_buffer, on_error=data.on_error, seed=cfg.seed)
         trainer = build_trainer(cfg, run_dir, max_steps=cfg.steps)

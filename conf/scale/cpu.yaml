@@ -25,9 +25,12 @@ probe_steps: {linear: 20000, finetune: 2000}  # fine-tuning trains the whole enc
                       # (17 passes over the 0.2 h labels, the loss flat from about step 800) are about
                       # 20 min of one core; 4,000 took 39 min each
 probe_batch_size: 120
-finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none}  # arl-probe's measures against the inertia
-                      # problem (conf/probe.yaml), for every fine-tuning: off, as the paper (with speed_loss 0.2
-                      # and speed_dropout 0.5 BC drove worse: docs/results/README.md, "BC on the human-like")
+finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none, balance: standing}  # arl-probe's measures
+                      # against the inertia problem (conf/probe.yaml), for every fine-tuning. balance=standing
+                      # (frames weighed so that standing says nothing of a label) drove BC to 76 % of town01's
+                      # empty routes against 56 % with the paper's weighting (scale.finetune.balance=label);
+                      # speed_loss 0.2 with speed_dropout 0.5 drove worse (16 %): docs/results/README.md,
+                      # "Fine-tuning against the speed shortcut"
 routes: 25
 max_route_m: 300      # routes cut at about 300 m: a model-driven CPU episode is then 10-25 s (a car that never moves: about 50 s)
 repetitions: 1

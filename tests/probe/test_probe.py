@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from torch.nn import functional as F
 from sklearn.metrics import f1_score
 
 from arl.config import ConfigError, build_plugin
 from arl.data.format import DatasetError
 from arl.data.format import regime
-from arl.probe.affordance import AngleAffordance, BinaryAffordance, angle_mae_split, f1_positive
+from arl.probe.affordance import AngleAffordance, BinaryAffordance, RegressionAffordance, angle_mae_split, f1_positive
 from arl.probe.fit import fit_linear
 from arl.probe.model import AffordanceModel, affordances_by_name
 from arl.registry import registry
@@ -23,7 +24,7 @@ from arl.report.table import Column, Row, marks, to_latex, to_markdown
 from arl.train.export import save_encoder
 
 from cli_helpers import run_cli
-from arl.testing.stages import stage_config
+from arl.testing.compose import stage_config
 from shard_helpers import with_meta
 
 FOUR = ["pedestrian_hazard", "vehicle_hazard", "red_light", "relative_angle"]
@@ -136,7 +137,7 @@ def test_probe_table_from_fixture_runs(tmp_path):
 
 def _encoder_run(tmp_path, objective, frames_data, steps=2):
     """An encoder exported as arl-train does, after a few steps of ``objective``."""
-    from arl.testing.stages import plugin_config
+    from arl.testing.compose import plugin_config
     from arl.testing.steps import train_steps
 
     enc = build_plugin("encoders", plugin_config("encoder", "tiny"))
@@ -515,8 +516,49 @@ def test_photometric_augment_comes_from_the_seed_and_nothing_at_0():
     assert torch.allclose(off, image.float() / 255, atol=1e-6)
 
 
+def test_standing_weights_make_each_label_independent_of_standing():
+    """Hand-counted cells: moving 6 go / 2 stop, standing 1 go / 7 stop (16 frames, 4
+    cells): each weight is 16 / (4 * count), and under them every cell weighs 4."""
+    from arl.probe.fit import standing_weights
+
+    aff = BinaryAffordance("stop")
+    standing = torch.tensor([False] * 8 + [True] * 8)
+    labels = {"stop": torch.tensor([0] * 6 + [1] * 2 + [0] * 1 + [1] * 7)}
+    table = standing_weights([aff, RegressionAffordance("angle")], labels, standing)
+    assert list(table) == ["stop"]  # a regression has no class to weigh
+    assert torch.allclose(table["stop"], torch.tensor([[16 / 24, 16 / 8], [16 / 4, 16 / 28]]))
+    w = table["stop"][standing.long(), labels["stop"]]
+    cells = {(s, c): float(w[(standing == s) & (labels["stop"] == c)].sum()) for s in (0, 1) for c in (0, 1)}
+    assert all(v == pytest.approx(4.0) for v in cells.values())
+
+
+def test_balance_standing_weighs_each_frame_by_its_cell(frames_data):
+    """The loss of a class affordance is the per-frame cross-entropy weighted by the
+    (standing, label) cell of the true speed, whatever the heads heard (speed dropout)."""
+    from arl.probe.labels import labels_of_batch
+
+    table = {"vehicle_hazard": torch.tensor([[1.0, 2.0], [3.0, 5.0]])}
+    tuner, batch = _tuner(frames_data, speed_dropout=1.0, balance=table)
+    batch["speed"] = torch.tensor([0.0, 0.2, 3.0, 4.0, 0.0, 5.0, 0.1, 6.0])
+    tuner.eval()
+    with torch.no_grad():
+        loss = tuner.training_step(batch, 0)
+        out = tuner.model(batch["image"], torch.zeros_like(batch["speed"]), batch["command"])
+    labels = labels_of_batch(tuner.model.affordances, batch["meta"], batch["key"], batch["url"])
+    total = 0.0
+    for a in tuner.model.affordances:
+        if a.name in table:
+            w = table[a.name][(batch["speed"] < 0.5).long(), labels[a.name].long()]
+            part = (F.cross_entropy(out[a.name], labels[a.name].long(), reduction="none") * w).sum() / w.sum()
+        else:
+            part = a.loss(out[a.name], labels[a.name], tuner.stats[a.name])
+        total = total + a.loss_weight * part
+    assert float(loss) == pytest.approx(float(total), rel=1e-5)
+
+
 FINETUNE_OPTIONS = {"speed_loss": ["speed_loss=0.5"], "speed_dropout": ["speed_dropout=0.5"],
                     "augment": ["augment.name=photometric", "augment.noise=0.02"],
+                    "balance": ["balance=standing"],
                     "all": ["speed_loss=0.1", "speed_dropout=0.3", "augment.name=photometric"]}
 
 
@@ -548,6 +590,9 @@ def test_each_finetune_option_composes_trains_and_is_recorded(option, frames_dat
                          "(a linear probe fits cached features)"),
     (["augment.name=photometric"], "augment.name: photometric trains only with mode=finetune, not mode=linear "
                                    "(a linear probe fits cached features)"),
+    (["mode=finetune", "balance=speed"], "balance: 'speed' is not one of label, standing"),
+    (["balance=standing"], "balance: standing trains only with mode=finetune, not mode=linear "
+                           "(a linear probe fits cached features)"),
     (["mode=finetune", "inputs=image", "speed_dropout=0.2"],
      "speed_dropout: 0.2 needs inputs=joint; the heads of inputs=image never see the speed"),
 ])
