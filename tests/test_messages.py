@@ -32,6 +32,7 @@ def test_a_key_like_none_lists_the_keys():
 
 
 @pytest.mark.cli
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_the_command_line_says_it_with_or_without_plus(tmp_path):
     for override in ("trainer.max_step=5", "+trainer.max_step=5"):
         proc = run_cli("arl-train", "data.train=DATA", f"out_dir={tmp_path / 'run'}", override, check=False)

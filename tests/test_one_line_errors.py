@@ -111,6 +111,7 @@ def test_an_os_error_is_one_line_naming_the_file():
 
 
 @pytest.mark.cli
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_probe_on_a_folder_without_a_manifest(tmp_path):
     run_cli("arl-train", "objective=none", f"out_dir={tmp_path / 'enc'}")
     empty = tmp_path / "empty"

@@ -126,6 +126,7 @@ BROKEN = {
 
 
 @pytest.mark.cli
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_arl_plugins_check_names_each_broken_plugin_and_its_distribution(tmp_path):
     paths = []
     for group, entries in (("arl.encoders", {"bad_encoder": "broken_import:Thing"}),

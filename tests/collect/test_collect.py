@@ -64,6 +64,7 @@ def test_same_bytes_whatever_the_worker_count(reference, tmp_path):
     assert json.loads((out / "manifest.json").read_text())["shards"] == read_manifest(reference)["shards"]
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_killed_run_resumes_to_the_same_bytes(tmp_path):
     """Episodes long enough (about a second each) that the kill lands between shards: with
     the reference's 12 frames the whole run can end within one poll."""
@@ -107,6 +108,7 @@ def test_other_config_into_the_same_folder_is_refused(reference, tmp_path):
                                                     "use another out_dir, or the same config to resume")
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_a_bad_value_does_not_poison_the_folder(tmp_path):
     """traffic=jammed and jpeg_quality=500 once failed in the workers, after the folder was
     marked with them, and the fixed command was then refused."""
@@ -163,6 +165,7 @@ def test_sensor_parameters_reach_the_data_and_the_loader(tmp_path):
     assert math.isclose(left["relative_angle"], central["relative_angle"] + math.radians(15), abs_tol=1e-6)
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_parts_on_the_joblib_launcher(reference, tmp_path):
     """A cluster run is a multirun over parts; each part is a complete dataset folder."""
     out = tmp_path / "parts"

@@ -113,6 +113,7 @@ def test_concurrent_collects_one_writes_the_other_is_refused(tmp_path):
 
 
 @pytest.mark.cli
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_pool_workers_die_with_a_killed_collect(tmp_path):
     out = tmp_path / "data"
     proc = subprocess.Popen(["arl-collect", f"out_dir={out}", "episodes=4", "frames_per_episode=150",

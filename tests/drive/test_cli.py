@@ -33,6 +33,7 @@ def bc_run(frames_data, tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_the_callback_logs_driving_metrics(bc_run):
     rows = [r for path in sorted((bc_run / "logs").glob("version_*/metrics.csv")) for r in csv.DictReader(open(path))]
     drive = [r for r in rows if r.get("drive/success_rate")]
@@ -76,6 +77,7 @@ def test_wrong_checkpoint_kinds_are_named(bc_run, tmp_path):
         load_driving_objective(tmp_path)
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_unknown_town_route_and_key_are_named(tmp_path):
     proc = run_cli("arl-drive", "town=town7", "route=3", f"out_dir={tmp_path / 'a'}", check=False)
     assert proc.returncode == 2 and "town: 'town7' does not exist; towns: town01, town02" in proc.stderr

@@ -124,6 +124,7 @@ def test_status_of_a_dry_run_lists_every_stage_left_and_writes_nothing(tmp_path)
 
 
 @pytest.mark.cli
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
     """The data sets are there (synthetic), so the labelled subset is the first stage and
     pre-training the second; a trainer that does not exist makes arl-train fail at once."""

@@ -61,6 +61,7 @@ def test_kit_on_docs_example(docs_package):
     assert " passed" in proc.stdout and "failed" not in proc.stdout
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_kit_on_plugin_pkg(tmp_path):
     env = install_for_cli(ROOT / "tests" / "plugin_pkg", tmp_path / "site")
     proc = run_cli("arl", "plugins", "--test", "arl-example-plugin", "--", "-q", env=env)

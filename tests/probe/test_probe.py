@@ -237,6 +237,7 @@ def test_not_an_encoder_is_named(frames_data, tmp_path):
 
 
 @pytest.mark.cli
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_arl_probe_finetune_and_report_cli(frames_data, tmp_path):
     ckpt = _encoder_run(tmp_path, "bc", frames_data)
     for seed in (0, 1):

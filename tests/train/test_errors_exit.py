@@ -54,6 +54,7 @@ def test_a_bad_sample_in_a_worker_exits(steer_7, tmp_path, workers):
         f"error: {steer_7 / 'shard-000000.tar'}: sample '{KEY}': action.steer = 7 is outside [-1, 1]")
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_a_full_disk_at_checkpoint_time_exits(frames_data, tmp_path):
     run_dir = tmp_path / "run"
     last = run_dir / "checkpoints" / "last.ckpt"

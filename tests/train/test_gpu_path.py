@@ -50,6 +50,7 @@ def _metrics(run_dir: Path) -> list[float]:
 
 @pytest.mark.cli
 @pytest.mark.parametrize("objective,decode", [("bc", "workers"), ("inverse", "device")])
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_arl_train_in_bf16_on_cpu(frames_data, tmp_path, objective, decode):
     out = tmp_path / "run"
     run_cli("arl-train", f"data.train={frames_data}", f"out_dir={out}", "debug=default", "data.batch_size=8",

@@ -73,6 +73,7 @@ def test_mistyped_key_in_an_experiment_file(frames_data, tmp_path):
                                                     "did you mean trainer.max_steps?")
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_unknown_objective_lists_installed(frames_data, tmp_path):
     proc = train(tmp_path / "run", frames_data, "objective=bcc", check=False)
     assert proc.returncode != 0
@@ -91,6 +92,7 @@ def test_missing_data_folder_is_one_line(tmp_path):
     assert proc.stderr.strip().splitlines()[-1] == f"error: {tmp_path / 'nodata'}: data folder does not exist"
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_resume_continues_steps_and_schedule(frames_data, tmp_path):
     out = tmp_path / "run"
     sched = ["objective.lr_milestones=[6]", "callbacks.checkpoint.every_n_train_steps=4"]
@@ -109,6 +111,7 @@ def test_resume_continues_steps_and_schedule(frames_data, tmp_path):
     assert lrs[5] == pytest.approx(2e-4) and lrs[6] == pytest.approx(1e-4) and lrs[9] == pytest.approx(1e-4)
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_resume_never_refuses_an_existing_run(frames_data, tmp_path):
     out = tmp_path / "run"
     train(out, frames_data, "trainer.max_steps=2", "callbacks.checkpoint.every_n_train_steps=2")
@@ -116,6 +119,7 @@ def test_resume_never_refuses_an_existing_run(frames_data, tmp_path):
     assert proc.returncode == 2 and "already holds a run" in proc.stderr
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_baseline_objectives_export_without_data(tmp_path):
     out = tmp_path / "none"
     run_cli("arl-train", "objective=none", f"out_dir={out}", "data.train=unused", "seed=3")
@@ -125,6 +129,7 @@ def test_baseline_objectives_export_without_data(tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)  # seeded
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_multirun_sweep(frames_data, tmp_path):
     out = tmp_path / "sweep"
     run_cli("arl-train", "-m", "objective=bc,inverse", "seed=0,1", f"data.train={frames_data}",
@@ -136,6 +141,7 @@ def test_multirun_sweep(frames_data, tmp_path):
     assert combos == {("bc", 0), ("bc", 1), ("inverse", 0), ("inverse", 1)}
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_ddp_on_two_cpu_processes(frames_data, tmp_path):
     out = tmp_path / "ddp"
     proc = train(out, frames_data, "trainer=ddp", "trainer.accelerator=cpu", "trainer.max_steps=3")
@@ -144,6 +150,7 @@ def test_ddp_on_two_cpu_processes(frames_data, tmp_path):
     assert (out / "encoder.pt").exists()
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_third_party_plugin_package(frames_data, tmp_path):
     """The plugin in tests/plugin_pkg trains through arl-train with no change to arl/."""
     env = install_for_cli(Path(__file__).parents[1] / "plugin_pkg", tmp_path / "site")

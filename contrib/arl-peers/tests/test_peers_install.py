@@ -6,12 +6,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from peers_cli import run
 
 PACKAGE = Path(__file__).resolve().parents[1]
 ARL = PACKAGE.parents[1]
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_installs_in_a_fresh_venv(tmp_path):
     """``pip install`` of arl and of this package; ``arl plugins`` then lists both
     objectives from this distribution, and Hydra finds their configs."""

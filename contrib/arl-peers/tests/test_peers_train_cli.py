@@ -39,6 +39,7 @@ def test_ego_motion_trains_on_poses(pose_data, tmp_path):
     assert len(logged(out, "train/yaw_l1")) == 3 and len(logged(out, "train/translation_l1")) == 3
 
 
+@pytest.mark.slow  # over 8 s (pytest --durations); .ci/run runs it
 def test_ego_motion_on_format_1_data_ends_in_one_line(no_pose_data, tmp_path):
     proc = train(tmp_path / "ego", no_pose_data, "objective=ego_motion", "trainer.max_steps=2", check=False)
     assert proc.returncode == 2
