@@ -194,8 +194,9 @@ class FineTuner(L.LightningModule):
         labels = {k: v.to(self.device) for k, v in
                   labels_of_batch(self.model.affordances, batch["meta"], batch["key"], batch["url"]).items()}
         stats = {k: {s: t.to(self.device) for s, t in v.items()} for k, v in self.stats.items()}
+        standing = standing.to(self.device)
         for name, table in self.balance.items():
-            stats[name]["sample_weight"] = table.to(self.device)[standing.to(self.device), labels[name].long()]
+            stats[name]["sample_weight"] = table.to(self.device)[standing, labels[name].long()]
         loss, parts = total_loss(self.model.affordances, self.model.forward_features(z), labels, stats)
         if self.speed_head is not None:  # the true speed, whether or not the heads saw it
             parts["speed"] = F.l1_loss(self.speed_head(feat).reshape(-1), batch["speed"].float().reshape(-1))

@@ -50,15 +50,17 @@ def labels_of_batch(affordances, metas: list[dict], keys: list[str], urls: list[
 
 def read_labels(folder: str | Path, affordances) -> dict[str, torch.Tensor]:
     """Every frame's label per affordance, in file order."""
+    return read_labels_and_standing(folder, affordances)[0]
+
+
+def read_labels_and_standing(folder: str | Path, affordances) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
+    """``read_labels``, and whether the car stands (``STANDING_MPS``) in each frame, from the
+    one pass over the metas (``balance=standing`` weighs the labels by it)."""
     folder = Path(folder)
     metas, keys, where = [], [], []
     for shard, raw, meta in dataset_samples(folder):
         metas.append(meta)
         keys.append(raw["__key__"])
         where.append(str(folder / shard["name"]))
-    return labels_of_batch(affordances, metas, keys, where)
-
-
-def read_standing(folder: str | Path) -> torch.Tensor:
-    """Whether the car stands (``STANDING_MPS``) in each frame, in file order."""
-    return torch.tensor([meta["speed"] < STANDING_MPS for _, _, meta in dataset_samples(Path(folder))])
+    standing = torch.tensor([meta["speed"] < STANDING_MPS for meta in metas], dtype=torch.bool)
+    return labels_of_batch(affordances, metas, keys, where), standing

@@ -27,7 +27,7 @@ from arl.probe.features import cached_features
 from arl.probe.augment import build_augment
 from arl.probe.fit import (FineTuner, check_finetune_options, fit_linear, fit_statistics, predict_stream,
                            standing_weights)
-from arl.probe.labels import read_labels, read_standing
+from arl.probe.labels import read_labels_and_standing
 from arl.probe.model import AffordanceModel, affordances_by_name
 from arl.registry import registry
 from arl.report.table import metric_values
@@ -138,9 +138,9 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         labels, keys = test["labels"], test["keys"]
         n_train = len(train["z"])
     else:
-        train_labels = read_labels(data.train, affordances)
+        train_labels, standing = read_labels_and_standing(data.train, affordances)
         n_train = len(next(iter(train_labels.values())))
-        balance = (standing_weights(affordances, train_labels, read_standing(data.train))
+        balance = (standing_weights(affordances, train_labels, standing)
                    if cfg.balance == "standing" else None)
         tuner = FineTuner(model, fit_statistics(affordances, train_labels), freeze_bn=bool(cfg.freeze_bn),
                           speed_loss=cfg.speed_loss, speed_dropout=cfg.speed_dropout,
