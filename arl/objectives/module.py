@@ -55,6 +55,7 @@ class Objective(L.LightningModule):
             raise ConfigError(f"objective.lr_gamma: must be a number in (0, 1], not {lr_gamma!r}")
         self.encoder = encoder
         self.lr, self.lr_milestones, self.lr_gamma, self.weight_decay = lr, list(lr_milestones), lr_gamma, weight_decay
+        self._interval, self._interval_sums = None, {}  # log_losses' means since the last logged step
 
     def configure_optimizers(self):
         # Lightning calls this once the module is on its device; on a GPU the fused Adam
@@ -65,8 +66,25 @@ class Objective(L.LightningModule):
         return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
 
     def log_losses(self, losses: dict[str, torch.Tensor], batch_size: int) -> torch.Tensor:
+        """Logs ``train/<name>`` as the mean over the logging interval, returns the loss.
+
+        A single batch's loss is 5-16 % noise, so a curve of them cannot say whether the
+        loss has stopped falling (arl.report.curves): each logged point is instead the mean
+        of every step since the last logged one. Lightning writes the logs at the step whose
+        ``global_step + 1`` is a multiple of ``log_every_n_steps``, so the interval is
+        ``global_step // log_every_n_steps``; each step logs the mean so far (the progress
+        bar shows it too) and a new interval starts empty. The sums are detached tensors (no
+        graph kept, no device sync), not in the checkpoint: a resumed run starts afresh.
+        """
+        every = self._trainer.log_every_n_steps if self._trainer is not None else 0
+        interval = self.global_step // every if every else object()  # no Trainer or no logging: per step
+        if interval != self._interval:
+            self._interval, self._interval_sums = interval, {}
         for name, value in losses.items():
-            self.log(f"train/{name}", value.detach(), prog_bar=name == "loss", batch_size=batch_size)
+            total, n = self._interval_sums.get(name, (0.0, 0))
+            total, n = total + value.detach().float(), n + 1
+            self._interval_sums[name] = (total, n)
+            self.log(f"train/{name}", total / n, prog_bar=name == "loss", batch_size=batch_size)
         return losses["loss"]
 
     def encode_view(self, view: dict, return_image_features: bool = False):

@@ -1,20 +1,28 @@
 """Pre-training loss curves of arl-train run folders: one panel per objective, one line
 per seed, and how flat each curve ends (has the schedule run long enough?).
 
-The plateau measure compares the mean training loss of the last 10 % of the steps with
-that of the 10 % before them: ``drop`` is their relative difference, so a curve that has
-stopped falling has ``drop`` near 0 (the ``PLATEAU`` bound says where "near" ends).
+The plateau rule: fit log(loss) against the step by least squares over the last
+``PLATEAU_SHARE`` (a fifth) of the logged points; the fall over that stretch is
+``-slope * span`` (``span``: the steps it covers; a fall of log(loss), about the relative
+fall: 0.02 is 2 %), with the standard error the regression gives it. A curve is on a
+plateau when even ``fall + 1 SE`` is below ``PLATEAU_FALL``: a curve too noisy to bound
+its fall that tightly is not called flat. With fewer than ``PLATEAU_POINTS`` points in
+that stretch the rule cannot tell (None). Each logged point is the mean loss over its
+logging interval (arl.objectives.module), not one batch's: single batches are too noisy.
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import math
 from pathlib import Path
 
 import yaml
 
-PLATEAU = 0.03  # a drop below 3 % over the last tenth of the schedule counts as a plateau
+PLATEAU_SHARE = 0.2   # the rule looks at the last fifth of the logged points
+PLATEAU_FALL = 0.02   # a plateau: the loss falls by less than 2 % over it, one standard error included
+PLATEAU_POINTS = 10   # fewer logged points in that fifth: cannot tell
 
 
 def train_runs(folders) -> list[Path]:
@@ -38,13 +46,28 @@ def loss_curve(run: Path) -> list[tuple[int, float]]:
     return sorted(points.items())
 
 
-def plateau_drop(curve: list[tuple[int, float]]) -> float | None:
-    if len(curve) < 20:
+def plateau_fall(curve: list[tuple[int, float]]) -> tuple[float, float] | None:
+    """(fall, its standard error) of log(loss) over the last fifth of ``curve``, from the
+    least-squares line through it (the module docstring's rule); None where the fifth
+    holds under ``PLATEAU_POINTS`` points or a loss <= 0."""
+    n = int(len(curve) * PLATEAU_SHARE)
+    tail = curve[-n:] if n >= PLATEAU_POINTS else []
+    if not tail or any(v <= 0 for _, v in tail):
         return None
-    n = max(2, len(curve) // 10)
-    last = sum(v for _, v in curve[-n:]) / n
-    before = sum(v for _, v in curve[-2 * n:-n]) / n
-    return (before - last) / abs(before) if before else None
+    x = [float(s) for s, _ in tail]
+    y = [math.log(v) for _, v in tail]
+    mx, my = sum(x) / len(x), sum(y) / len(y)
+    sxx = sum((a - mx) ** 2 for a in x)
+    slope = sum((a - mx) * (b - my) for a, b in zip(x, y)) / sxx
+    residual = sum((b - my - slope * (a - mx)) ** 2 for a, b in zip(x, y))
+    se = math.sqrt(residual / (len(x) - 2) / sxx)
+    span = x[-1] - x[0]
+    return -slope * span, se * span
+
+
+def on_plateau(fall: tuple[float, float] | None) -> bool | None:
+    """The rule on ``plateau_fall``'s answer: True, False or None (cannot tell)."""
+    return None if fall is None else fall[0] + fall[1] < PLATEAU_FALL
 
 
 def describe(run: Path) -> dict:
@@ -59,9 +82,10 @@ def summary(folders) -> list[dict]:
         curve = loss_curve(run)
         if not curve:
             continue
-        drop = plateau_drop(curve)
+        fall = plateau_fall(curve)
         rows.append({**describe(run), "run": str(run), "steps": curve[-1][0], "final_loss": curve[-1][1],
-                     "drop_last_tenth": drop, "plateau": drop is not None and drop < PLATEAU, "curve": curve})
+                     "fall_last_fifth": None if fall is None else fall[0], "fall_se": None if fall is None else fall[1],
+                     "plateau": on_plateau(fall), "curve": curve})
     if not rows:
         raise FileNotFoundError(f"no arl-train runs with a logged train/loss under {', '.join(map(str, folders))}")
     return rows
@@ -70,11 +94,12 @@ def summary(folders) -> list[dict]:
 def to_csv(rows: list[dict]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["objective", "seed", "dataset", "steps", "final_loss", "drop_last_tenth", "plateau", "run"])
+    w.writerow(["objective", "seed", "dataset", "steps", "final_loss", "fall_last_fifth", "fall_se", "plateau",
+                "run"])
     for r in rows:
-        drop = "" if r["drop_last_tenth"] is None else f"{r['drop_last_tenth']:.4f}"
-        w.writerow([r["objective"], r["seed"], r["dataset"], r["steps"], f"{r['final_loss']:.5f}", drop,
-                    r["plateau"], r["run"]])
+        fall, se = ("", "") if r["fall_last_fifth"] is None else (f"{r['fall_last_fifth']:.4f}", f"{r['fall_se']:.4f}")
+        w.writerow([r["objective"], r["seed"], r["dataset"], r["steps"], f"{r['final_loss']:.5f}", fall, se,
+                    "" if r["plateau"] is None else r["plateau"], r["run"]])
     return buf.getvalue()
 
 
@@ -100,10 +125,10 @@ def plot(rows: list[dict], png: Path, title: str = "") -> None:
         for r in group:
             steps, loss = zip(*r["curve"])
             smooth, ema = [], loss[0]
-            for v in loss:  # an exponential moving average, as the logs are noisy per batch
+            for v in loss:  # an exponential moving average: even interval means are noisy
                 ema = 0.9 * ema + 0.1 * v
                 smooth.append(ema)
-            flat = "plateau" if r["plateau"] else "still falling"
+            flat = {True: "plateau", False: "still falling", None: "too short to tell"}[r["plateau"]]
             ax.plot(steps, smooth, lw=1.2, label=f"seed {r['seed']} ({flat})")
         ax.set_title(name, fontsize=10)
         ax.set_xlabel("step")

@@ -22,6 +22,37 @@ def test_bc_lowers_its_loss(frames_data):
     assert sum(losses[-5:]) / 5 < sum(losses[:5]) / 5
 
 
+def test_logged_losses_are_the_means_over_each_logging_interval(frames_data, tmp_path, monkeypatch):
+    """With log_every_n_steps=2, train/loss and train/<part> at a logged step are the means
+    of the steps since the previous one; a run resumed mid-interval starts its mean afresh."""
+    import csv
+
+    from arl.objectives.module import Objective
+    from arl.testing.compose import stage_config
+    from arl.train.run import run
+
+    seen, log_losses = {}, Objective.log_losses
+
+    def spy(self, losses, batch_size):
+        seen[self.global_step] = {k: float(v.detach()) for k, v in losses.items()}
+        return log_losses(self, losses, batch_size)
+
+    monkeypatch.setattr(Objective, "log_losses", spy)
+    out = tmp_path / "run"
+    for steps in (3, 6):  # the second resumes from last.ckpt at step 3, in the middle of an interval
+        run(stage_config("train", out, f"data.train={frames_data}", "objective=bc", "debug=default",
+                         "callbacks.progress.refresh_rate=0", f"trainer.max_steps={steps}",
+                         "trainer.log_every_n_steps=2"), out)
+    logged = {}
+    for path in sorted((out / "logs").glob("version_*/metrics.csv")):
+        logged |= {int(r["step"]): r for r in csv.DictReader(open(path)) if r.get("train/loss")}
+    assert sorted(seen) == list(range(6)) and sorted(logged) == [1, 3, 5]
+    for step, interval in {1: [0, 1], 3: [3], 5: [4, 5]}.items():
+        for name in ("loss", "action_l1", "speed_l1"):
+            mean = sum(seen[s][name] for s in interval) / len(interval)
+            assert float(logged[step][f"train/{name}"]) == pytest.approx(mean, rel=1e-5), (step, name)
+
+
 @pytest.mark.parametrize("stop", [True, False])
 def test_forward_target_gradient_is_a_choice(frames_data, stop):
     torch.manual_seed(0)
