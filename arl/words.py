@@ -43,8 +43,9 @@ ON_ERROR = ("raise", "skip")
 INPUTS = ("joint", "image", "no_speed")
 PROBE_MODES = ("linear", "finetune")
 AUGMENTS = ("none", "photometric")
-#: how fine-tuning weighs a class affordance's frames: by label, or by (standing, label) cell
-BALANCES = ("label", "standing")
+#: how fine-tuning weighs a class affordance's frames: by label, by (standing, label) cell, or by
+#: (standing, its object in range, label) cell (arl.probe.fit.balance_weights)
+BALANCES = ("label", "standing", "standing_near")
 
 #: the benchmark's routes per town, and whether each route drives every weather or one
 ROUTES_PER_TOWN = 25

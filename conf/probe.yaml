@@ -33,7 +33,9 @@ freeze_bn: false        # finetune: keep the encoder's batch-norm statistics as 
 speed_loss: 0.0         # weight of CILRS's image-only speed branch (image features -> speed, L1 in m/s)
 speed_dropout: 0.0      # probability per training frame that the heads see the speed held at 0 (inputs=joint)
 balance: label          # label: each class affordance's classes weighted by their frequency;
-                        # standing: by (standing, class) cell, so the weighted labels say nothing of the speed
+                        # standing: by (standing, class) cell, so the weighted labels say nothing of the speed;
+                        # standing_near: by (standing, its object in range, class) cell (a light ahead within
+                        # 20 m, whatever its colour), so that not even "standing at a light" says red
 augment:                # photometric jitter of the training frames, one draw per frame, from the seed
   name: none            # none | photometric
   brightness: 0.4       # factors drawn from [1 - s, 1 + s]

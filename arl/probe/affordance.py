@@ -49,9 +49,13 @@ class Affordance:
     dtype = torch.long
 
     def __init__(self, name: str, key: str | None = None, loss_weight: float = 1.0, description: str = "",
-                 title: str | None = None):
+                 title: str | None = None, near_key: str | None = None):
         self.name = name
         self.key = key or f"affordances.{name}"
+        # a label that is non-null when the affordance's object is in range, whatever the
+        # label (a hazard's distance label): fine-tuning with balance=standing_near weighs
+        # the frames by it, so that "standing with a light in view" says nothing of a red one
+        self.near_key = near_key
         self.loss_weight = loss_weight
         self.description = description or (self.__doc__ or "").strip().splitlines()[0]
         self.title = name if title is None else title
@@ -74,7 +78,7 @@ class Affordance:
 
     def loss(self, output: torch.Tensor, target: torch.Tensor, stats: dict) -> torch.Tensor:
         """``stats``: what ``fit_statistics`` returned, and, while fine-tuning with
-        ``balance=standing``, ``sample_weight`` (one weight per frame of the batch) for a
+        ``balance=standing`` or ``standing_near``, ``sample_weight`` (one weight per frame of the batch) for a
         class affordance; a loss that ignores it keeps its own weighting."""
         raise NotImplementedError
 
@@ -103,8 +107,8 @@ class ClassAffordance(Affordance):
     kind = "classes"
 
     def __init__(self, name, key=None, classes=None, thresholds=None, loss_weight: float = 1.0,
-                 description: str = "", title: str | None = None):
-        super().__init__(name, key, loss_weight, description, title)
+                 description: str = "", title: str | None = None, near_key: str | None = None):
+        super().__init__(name, key, loss_weight, description, title, near_key)
         self.thresholds = None if thresholds is None else [float(t) for t in thresholds]
         if self.thresholds is not None:
             if self.thresholds != sorted(self.thresholds) or not self.thresholds:
@@ -137,7 +141,7 @@ class ClassAffordance(Affordance):
         return {"class_weights": counts.sum() / (self.outputs * counts.clamp(min=1))}
 
     def loss(self, output, target, stats):
-        weight = stats.get("sample_weight")  # per frame, from arl-probe's balance=standing
+        weight = stats.get("sample_weight")  # per frame, from arl-probe's balance=standing(_near)
         if weight is not None:
             return (F.cross_entropy(output, target.long(), reduction="none") * weight).sum() / weight.sum()
         return F.cross_entropy(output, target.long(), weight=stats.get("class_weights"))
@@ -168,8 +172,9 @@ class BinaryAffordance(ClassAffordance):
 
     kind = "binary"
 
-    def __init__(self, name, key=None, loss_weight: float = 1.0, description: str = "", title: str | None = None):
-        super().__init__(name, key, (0, 1), None, loss_weight, description, title)
+    def __init__(self, name, key=None, loss_weight: float = 1.0, description: str = "", title: str | None = None,
+                 near_key: str | None = None):
+        super().__init__(name, key, (0, 1), None, loss_weight, description, title, near_key)
 
     def metrics(self, target, prediction):
         return {"f1": f1_positive(target, prediction)}

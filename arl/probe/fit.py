@@ -15,7 +15,7 @@ from arl.config import ConfigError
 from arl.data.format import STANDING_MPS
 from arl.nn.encoder import mlp
 from arl.nn.threads import torch_threads
-from arl.probe.labels import labels_of_batch
+from arl.probe.labels import labels_of_batch, near_of_batch
 from arl.probe.model import heads_input
 
 log = logging.getLogger("arl.probe")
@@ -30,23 +30,38 @@ def fit_statistics(affordances, labels: dict) -> dict:
     return {a.name: a.fit_statistics(labels[a.name]) for a in affordances}
 
 
-def standing_weights(affordances, labels: dict, standing: torch.Tensor) -> dict[str, torch.Tensor]:
-    """``balance=standing``: per class affordance, a (moving/standing, class) table of
-    weights, each cell the inverse of its frequency (1 everywhere for a set whose classes
-    are balanced and say nothing of whether the car stands).
-
-    Weighted so, a label is independent of standing: the speed input can no longer stand
-    in for the picture (a standing car "means" a stop in the expert's data, and a head
-    that learns it holds the car at its spawn point), which is Kamiran and Calders'
-    reweighing (2012) with standing as the attribute to decorrelate."""
-    stratum = standing.long()
-    tables = {}
+def strata(affordances, standing: torch.Tensor, near: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """Each frame's stratum per class affordance: 1 standing, 0 moving, plus 2 where
+    ``near`` (``arl.probe.labels.near_of_batch``) says its object is in range."""
+    out = {}
     for a in affordances:
-        if a.kind not in ("binary", "classes"):
-            continue
-        counts = torch.zeros(2, a.outputs)
-        counts.index_put_((stratum, labels[a.name].long()), torch.ones(len(stratum)), accumulate=True)
-        tables[a.name] = counts.sum() / (counts.numel() * counts.clamp(min=1))
+        if a.kind in ("binary", "classes"):
+            s = standing.long()
+            out[a.name] = s + 2 * near[a.name].to(s.device).long() if a.name in near else s
+    return out
+
+
+def balance_weights(affordances, labels: dict, standing: torch.Tensor,
+                    near: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """``balance=standing`` / ``standing_near``: per class affordance, a (stratum, class)
+    table of weights, each cell the inverse of its frequency (1 everywhere for a set whose
+    classes are balanced and say nothing of the stratum).
+
+    Weighted so, a label is independent of the stratum, which is Kamiran and Calders'
+    reweighing (2012). With standing as the attribute, the speed input can no longer stand
+    in for the picture (a standing car "means" a stop in the expert's data, and a head
+    that learns it holds the car at its spawn point). Standing alone is not enough where
+    the wait itself is the cue: the expert stands at a light mostly while it is red (it
+    goes about 1.5 s after the green), so "standing with a light ahead" still means red,
+    and a car that stopped for one reads red at the green; standing_near adds "its object
+    in range" (a light ahead within 20 m, whatever its colour) to the stratum, and only
+    the lamp can then tell."""
+    tables = {}
+    for name, stratum in strata(affordances, standing, near).items():
+        outputs = next(a.outputs for a in affordances if a.name == name)
+        counts = torch.zeros(4 if name in near else 2, outputs)
+        counts.index_put_((stratum, labels[name].long()), torch.ones(len(stratum)), accumulate=True)
+        tables[name] = counts.sum() / (counts.numel() * counts.clamp(min=1))
     return tables
 
 
@@ -153,17 +168,17 @@ class FineTuner(L.LightningModule):
     alone (CILRS), so the picture must carry motion; ``speed_dropout`` is the share of
     training frames whose heads see the speed held at 0 (as ``inputs=no_speed`` always
     does), so a stop must be found in the picture too; ``augment`` changes each training
-    image's colours (arl.probe.augment); ``balance`` (``standing_weights``' tables) weighs
-    each frame of a class affordance by its (standing, label) cell, the standing read from
-    the true speed. Their draws come from ``seed``; evaluation sees neither dropout nor
-    augmentation.
+    image's colours (arl.probe.augment); ``balance`` (``balance_weights``' tables) weighs
+    each frame of a class affordance by its (stratum, label) cell, the standing read from
+    the true speed and, with ``balance_near``, its object's range from the frame's labels.
+    Their draws come from ``seed``; evaluation sees neither dropout nor augmentation.
     """
 
     def __init__(self, model, stats: dict, lr: float, lr_milestones, lr_gamma: float, freeze_bn: bool,
                  speed_loss: float = 0.0, speed_dropout: float = 0.0, augment=None, seed: int = 0,
-                 balance: dict[str, torch.Tensor] | None = None):
+                 balance: dict[str, torch.Tensor] | None = None, balance_near: bool = False):
         super().__init__()
-        self.model, self.stats, self.balance = model, stats, balance or {}
+        self.model, self.stats, self.balance, self.balance_near = model, stats, balance or {}, balance_near
         self.lr, self.lr_milestones, self.lr_gamma, self.freeze_bn = lr, list(lr_milestones), lr_gamma, freeze_bn
         self.speed_loss, self.speed_dropout, self.augment, self.seed = speed_loss, speed_dropout, augment, seed
         self.speed_head = speed_branch(model.encoder.image_dim) if speed_loss > 0 else None
@@ -194,9 +209,12 @@ class FineTuner(L.LightningModule):
         labels = {k: v.to(self.device) for k, v in
                   labels_of_batch(self.model.affordances, batch["meta"], batch["key"], batch["url"]).items()}
         stats = {k: {s: t.to(self.device) for s, t in v.items()} for k, v in self.stats.items()}
-        standing = standing.to(self.device)
-        for name, table in self.balance.items():
-            stats[name]["sample_weight"] = table.to(self.device)[standing, labels[name].long()]
+        if self.balance:
+            near = (near_of_batch(self.model.affordances, batch["meta"], batch["key"], batch["url"])
+                    if self.balance_near else {})
+            cells = strata(self.model.affordances, standing.to(self.device), near)
+            for name, table in self.balance.items():
+                stats[name]["sample_weight"] = table.to(self.device)[cells[name], labels[name].long()]
         loss, parts = total_loss(self.model.affordances, self.model.forward_features(z), labels, stats)
         if self.speed_head is not None:  # the true speed, whether or not the heads saw it
             parts["speed"] = F.l1_loss(self.speed_head(feat).reshape(-1), batch["speed"].float().reshape(-1))

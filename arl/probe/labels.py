@@ -9,6 +9,7 @@ import torch
 from arl.data.format import STANDING_MPS, DatasetError
 from arl.data.scan import dataset_samples
 from arl.data.values import label_problem
+from arl.probe.affordance import label_of
 from arl.registry import registry
 
 
@@ -48,14 +49,33 @@ def labels_of_batch(affordances, metas: list[dict], keys: list[str], urls: list[
     return out
 
 
+def near_of_batch(affordances, metas: list[dict], keys: list[str], urls: list[str]) -> dict[str, torch.Tensor]:
+    """Per affordance with a ``near_key``, whether its object is in range in each frame (that
+    label non-null); a frame without the label is one line naming the sample and the key."""
+    out = {}
+    for aff in affordances:
+        if aff.near_key is None:
+            continue
+        flags = []
+        for meta, key, url in zip(metas, keys, urls):
+            try:
+                flags.append(label_of(meta, aff.near_key) is not None)
+            except (KeyError, TypeError, IndexError):
+                raise DatasetError(f"{url}: sample '{key}' has no label '{aff.near_key}', which "
+                                   f"balance=standing_near reads for {_origin(aff)}") from None
+        out[aff.name] = torch.tensor(flags, dtype=torch.bool)
+    return out
+
+
 def read_labels(folder: str | Path, affordances) -> dict[str, torch.Tensor]:
     """Every frame's label per affordance, in file order."""
-    return read_labels_and_standing(folder, affordances)[0]
+    return read_labels_for_balance(folder, affordances)[0]
 
 
-def read_labels_and_standing(folder: str | Path, affordances) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
-    """``read_labels``, and whether the car stands (``STANDING_MPS``) in each frame, from the
-    one pass over the metas (``balance=standing`` weighs the labels by it)."""
+def read_labels_for_balance(folder: str | Path, affordances, near: bool = False):
+    """``read_labels``, whether the car stands (``STANDING_MPS``) in each frame, and with
+    ``near`` ``near_of_batch``'s flags (else {}), from one pass over the metas: what
+    ``balance=standing`` and ``standing_near`` weigh the labels by."""
     folder = Path(folder)
     metas, keys, where = [], [], []
     for shard, raw, meta in dataset_samples(folder):
@@ -63,4 +83,5 @@ def read_labels_and_standing(folder: str | Path, affordances) -> tuple[dict[str,
         keys.append(raw["__key__"])
         where.append(str(folder / shard["name"]))
     standing = torch.tensor([meta["speed"] < STANDING_MPS for meta in metas], dtype=torch.bool)
-    return labels_of_batch(affordances, metas, keys, where), standing
+    flags = near_of_batch(affordances, metas, keys, where) if near else {}
+    return labels_of_batch(affordances, metas, keys, where), standing, flags

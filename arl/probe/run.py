@@ -26,8 +26,8 @@ from arl.nn.load import encoder_spec, load_encoder
 from arl.probe.features import cached_features
 from arl.probe.augment import build_augment
 from arl.probe.fit import (FineTuner, check_finetune_options, fit_linear, fit_statistics, predict_stream,
-                           standing_weights)
-from arl.probe.labels import read_labels_and_standing
+                           balance_weights)
+from arl.probe.labels import read_labels_for_balance
 from arl.probe.model import AffordanceModel, affordances_by_name
 from arl.registry import registry
 from arl.report.table import metric_values
@@ -138,13 +138,15 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         labels, keys = test["labels"], test["keys"]
         n_train = len(train["z"])
     else:
-        train_labels, standing = read_labels_and_standing(data.train, affordances)
+        near = cfg.balance == "standing_near"
+        train_labels, standing, near_flags = read_labels_for_balance(data.train, affordances, near=near)
         n_train = len(next(iter(train_labels.values())))
-        balance = (standing_weights(affordances, train_labels, standing)
-                   if cfg.balance == "standing" else None)
+        balance = (balance_weights(affordances, train_labels, standing, near_flags)
+                   if cfg.balance in ("standing", "standing_near") else None)
         tuner = FineTuner(model, fit_statistics(affordances, train_labels), freeze_bn=bool(cfg.freeze_bn),
                           speed_loss=cfg.speed_loss, speed_dropout=cfg.speed_dropout,
-                          augment=build_augment(cfg.augment), seed=cfg.seed, balance=balance, **optim)
+                          augment=build_augment(cfg.augment), seed=cfg.seed, balance=balance,
+                          balance_near=near, **optim)
         dm = ShardDataModule(data.train, batch_size=cfg.batch_size, num_workers=data.num_workers,
                              shuffle_buffer=data.shuffle_buffer, on_error=data.on_error, seed=cfg.seed)
         trainer = build_trainer(cfg, run_dir, max_steps=cfg.steps)

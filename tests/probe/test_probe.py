@@ -520,17 +520,53 @@ def test_photometric_augment_comes_from_the_seed_and_nothing_at_0():
 def test_standing_weights_make_each_label_independent_of_standing():
     """Hand-counted cells: moving 6 go / 2 stop, standing 1 go / 7 stop (16 frames, 4
     cells): each weight is 16 / (4 * count), and under them every cell weighs 4."""
-    from arl.probe.fit import standing_weights
+    from arl.probe.fit import balance_weights
 
     aff = BinaryAffordance("stop")
     standing = torch.tensor([False] * 8 + [True] * 8)
     labels = {"stop": torch.tensor([0] * 6 + [1] * 2 + [0] * 1 + [1] * 7)}
-    table = standing_weights([aff, RegressionAffordance("angle")], labels, standing)
+    table = balance_weights([aff, RegressionAffordance("angle")], labels, standing, {})
     assert list(table) == ["stop"]  # a regression has no class to weigh
     assert torch.allclose(table["stop"], torch.tensor([[16 / 24, 16 / 8], [16 / 4, 16 / 28]]))
     w = table["stop"][standing.long(), labels["stop"]]
     cells = {(s, c): float(w[(standing == s) & (labels["stop"] == c)].sum()) for s in (0, 1) for c in (0, 1)}
     assert all(v == pytest.approx(4.0) for v in cells.values())
+
+
+def test_standing_near_weights_make_each_label_independent_of_standing_and_range():
+    """Hand-counted cells of (standing, light in range): moving far 6 go, moving near 2 go /
+    2 red, standing far 2 go, standing near 1 go / 7 red (20 frames, 8 cells of which 2
+    can hold nothing: red with no light in range); each weight is 20 / (8 * count), and
+    under them the label says nothing of the stratum within the cells it can be in."""
+    from arl.probe.fit import balance_weights, strata
+
+    aff = BinaryAffordance("red", near_key="labels.light_distance")
+    standing = torch.tensor([False] * 10 + [True] * 10)
+    near = {"red": torch.tensor([False] * 6 + [True] * 4 + [False] * 2 + [True] * 8)}
+    labels = {"red": torch.tensor([0] * 6 + [0, 0, 1, 1] + [0, 0] + [0] + [1] * 7)}
+    table = balance_weights([aff], labels, standing, near)
+    # strata 0..3: moving far, standing far, moving near, standing near
+    counts = torch.tensor([[6, 0], [2, 0], [2, 2], [1, 7]], dtype=torch.float)
+    assert torch.allclose(table["red"], 20 / (8 * counts.clamp(min=1)))
+    cell = strata([aff], standing, near)["red"]
+    assert cell.tolist() == [0] * 6 + [2] * 4 + [1] * 2 + [3] * 8
+    w = table["red"][cell, labels["red"]]
+    near_cells = [float(w[(cell == s) & (labels["red"] == c)].sum()) for s in (2, 3) for c in (0, 1)]
+    assert near_cells == pytest.approx([2.5] * 4)
+
+
+def test_the_builtin_hazards_name_their_distance_labels_as_range():
+    from arl.probe.labels import near_of_batch
+
+    hazards = [registry("affordances").get(n) for n in ("pedestrian_hazard", "vehicle_hazard", "red_light")]
+    meta = {"labels": {"pedestrian_distance": None, "vehicle_distance": 14.0, "light_distance": 9.0}}
+    flags = near_of_batch(hazards, [meta], ["k"], ["shard.tar"])
+    assert {k: v.tolist() for k, v in flags.items()} == {
+        "pedestrian_hazard": [False], "vehicle_hazard": [True], "red_light": [True]}
+    with pytest.raises(DatasetError, match=r"shard.tar: sample 'k' has no label 'labels.light_distance', which "
+                                           r"balance=standing_near reads"):
+        near_of_batch(hazards, [{"labels": {"pedestrian_distance": None, "vehicle_distance": None}}], ["k"],
+                      ["shard.tar"])
 
 
 def test_balance_standing_weighs_each_frame_by_its_cell(frames_data):
@@ -559,7 +595,7 @@ def test_balance_standing_weighs_each_frame_by_its_cell(frames_data):
 
 FINETUNE_OPTIONS = {"speed_loss": ["speed_loss=0.5"], "speed_dropout": ["speed_dropout=0.5"],
                     "augment": ["augment.name=photometric", "augment.noise=0.02"],
-                    "balance": ["balance=standing"],
+                    "balance": ["balance=standing"], "balance_near": ["balance=standing_near"],
                     "all": ["speed_loss=0.1", "speed_dropout=0.3", "augment.name=photometric"]}
 
 
@@ -591,7 +627,7 @@ def test_each_finetune_option_composes_trains_and_is_recorded(option, frames_dat
                          "(a linear probe fits cached features)"),
     (["augment.name=photometric"], "augment.name: photometric trains only with mode=finetune, not mode=linear "
                                    "(a linear probe fits cached features)"),
-    (["mode=finetune", "balance=speed"], "balance: 'speed' is not one of label, standing"),
+    (["mode=finetune", "balance=speed"], "balance: 'speed' is not one of label, standing, standing_near"),
     (["balance=standing"], "balance: standing trains only with mode=finetune, not mode=linear "
                            "(a linear probe fits cached features)"),
     (["mode=finetune", "inputs=image", "speed_dropout=0.2"],
