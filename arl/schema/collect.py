@@ -21,6 +21,7 @@ class Human:
     start_delay_s: float = within(*HUMAN_OPTIONS["start_delay_s"])
     steer_noise: float = within(*HUMAN_OPTIONS["steer_noise"])
     steer_noise_peak: float = within(*HUMAN_OPTIONS["steer_noise_peak"])
+    stop_short_m: float = within(*HUMAN_OPTIONS["stop_short_m"])
 
 
 @dataclass

@@ -157,7 +157,7 @@ class Expert:
 
     A perfect autopilot stands only for a reason and starts the frame it clears, so in its
     data a standing car all but means a stop label, and a model that reads its own speed
-    learns that shortcut and never starts (the inertia problem). Three human-like
+    learns that shortcut and never starts (the inertia problem). Four human-like
     behaviours, each off at 0 (so that the benchmark, renderers and benches that do not ask
     for them drive as before), put standing frames with the way clear into the data:
 
@@ -176,6 +176,13 @@ class Expert:
       what it returns (and arl-collect records as ``action``: an inverse or forward
       model must see what moved the car); ``intended`` keeps the expert's own action,
       the corrective one that CIL trained on (``labels.expert_action``).
+    - ``stop_short_m``: at a light that it stops for, it aims its front at a point short
+      of the line by a distance drawn per light from 0 to this, instead of at the line:
+      drivers stop where they stop, and CARLA's autopilot (whose data the paper used)
+      stopped at the light's trigger volume, well before the line. A car that stops only
+      ever at the line teaches a model that "standing with the head this size, there"
+      means red, and a learned driver, which brakes when it sees red and so stands
+      earlier, reads red there at a green light too (docs/results/README.md).
 
     All their randomness is drawn from the generator given to ``reset``, so a seed fixes
     the episode.
@@ -183,7 +190,8 @@ class Expert:
 
     def __init__(self, target_speed: float = TARGET_SPEED, turn_speed: float = 4.5, decel: float = 2.5,
                  wander_m: float = 0.15, wander_tau_s: float = 3.0, dt: float = 0.05, reaction_s: float = 0.0,
-                 start_delay_s: float = 0.0, steer_noise: float = 0.0, steer_noise_peak: float = 0.3):
+                 start_delay_s: float = 0.0, steer_noise: float = 0.0, steer_noise_peak: float = 0.3,
+                 stop_short_m: float = 0.0):
         self.target_speed, self.turn_speed, self.decel = target_speed, turn_speed, decel
         # The expert aims at a point that drifts slowly across its lane (an Ornstein-Uhlenbeck
         # offset, std ``wander_m``, at most twice that), as a human or CARLA's autopilot
@@ -193,9 +201,11 @@ class Expert:
         # left and right regimes hold bends and turns only.
         self.wander_m, self.wander_tau_s, self.dt = wander_m, wander_tau_s, dt
         human = check_human({"reaction_s": reaction_s, "start_delay_s": start_delay_s, "steer_noise": steer_noise,
-                             "steer_noise_peak": steer_noise_peak})
+                             "steer_noise_peak": steer_noise_peak, "stop_short_m": stop_short_m})
         self.reaction_s, self.start_delay_s = human["reaction_s"], human["start_delay_s"]
         self.steer_noise, self.steer_noise_peak = human["steer_noise"], human["steer_noise_peak"]
+        self.stop_short_m = human["stop_short_m"]
+        self.short_light, self.short_m = -1, 0.0  # the light last headed for, and how far short of it
         # a spike starts with this chance per frame of driving without one, so that spikes
         # (2 s long on average) fill ``steer_noise`` of the driving time
         mean_spike = float(np.mean(SPIKE_HALF_S)) * 2
@@ -211,6 +221,7 @@ class Expert:
         self.hold = float(rng.uniform(0.0, 2 * self.start_delay_s)) if self.start_delay_s > 0 else 0.0
         self.waiting = False
         self.spike_half = 0.0  # no spike under way
+        self.short_light, self.short_m = -1, 0.0
 
     def _wander(self) -> float:
         if self.wander_m <= 0:
@@ -233,6 +244,14 @@ class Expert:
             return False
         self.hold -= self.dt
         return True
+
+    def _short_of(self, light: int) -> float:
+        """How far short of this light's line it stops, drawn when it first stops for it
+        (nothing is drawn with ``stop_short_m`` 0, so the episode is as without it)."""
+        if light != self.short_light:
+            self.short_light = light
+            self.short_m = float(self.rng.uniform(0.0, self.stop_short_m)) if self.stop_short_m > 0 else 0.0
+        return self.short_m
 
     def _spike(self, v: float) -> float:
         """This frame's steering noise: a triangular spike under way, or a new one."""
@@ -278,7 +297,7 @@ class Expert:
                 occ = w.npc_occupancy[rm.lane_node[lane]]
                 stop = occ.sum() - occ[rm.approach_order[light]] > 0
             if stop:
-                gap = min(gap, d - 0.3)
+                gap = min(gap, d - 0.3 - self._short_of(int(light)))
         v_des = min(v_free, math.sqrt(2 * self.decel * max(0.0, gap)))
         if gap < 0.3:
             v_des = 0.0

@@ -10,7 +10,7 @@ from arl.config import ConfigError
 from arl.sim.ego import HUMAN_OPTIONS
 from arl.sim.world import World
 
-ALL_ON = {"reaction_s": 1.0, "start_delay_s": 2.0, "steer_noise": 0.3, "steer_noise_peak": 0.4}
+ALL_ON = {"reaction_s": 1.0, "start_delay_s": 2.0, "steer_noise": 0.3, "steer_noise_peak": 0.4, "stop_short_m": 4.0}
 
 
 def drive(w, seed, frames):
@@ -25,9 +25,9 @@ def drive(w, seed, frames):
 
 def test_the_world_drives_as_before_unless_asked():
     w = World("town01", "regular")
-    assert {k: getattr(w.expert, k) for k in ("reaction_s", "start_delay_s", "steer_noise")} == dict.fromkeys(
-        ("reaction_s", "start_delay_s", "steer_noise"), 0.0)
-    off = World("town01", "regular", expert=dict.fromkeys(("reaction_s", "start_delay_s", "steer_noise"), 0))
+    keys = ("reaction_s", "start_delay_s", "steer_noise", "stop_short_m")
+    assert {k: getattr(w.expert, k) for k in keys} == dict.fromkeys(keys, 0.0)
+    off = World("town01", "regular", expert=dict.fromkeys(keys, 0))
     for (la, a, i), (lb, b, _) in zip(drive(w, 4, 300), drive(off, 4, 300)):
         assert la == lb and np.array_equal(a, b) and np.array_equal(a, i)
 
@@ -65,6 +65,30 @@ def test_at_a_light_that_turns_green_it_stands_for_its_delay_with_the_labels_tru
     for _ in range(40):
         labels = w.step(w.expert_action())
     assert labels["speed"] > 1.0  # then it goes
+
+
+def _stand_at_red(w, seed):
+    """Drive the expert to its first standstill at a red light; the front's distance to the line."""
+    labels = w.reset(seed)
+    for _ in range(3000):
+        if labels["red_light"] and labels["speed"] < 0.05:
+            break
+        labels = w.step(w.expert_action())
+    else:
+        raise AssertionError(f"seed {seed}: no stop at a red light")
+    return w.rm.stop_s(w.ego_lane) - (w.ego_s + w.car.length / 2)
+
+
+def test_at_a_red_light_it_stops_short_of_the_line_by_its_draw():
+    at_line = [_stand_at_red(World("town01", "empty", route_min_m=100.0), seed) for seed in (2, 5)]
+    assert all(0.2 < d < 0.6 for d in at_line)  # its 0.3 m margin, give or take the last frame
+    w = World("town01", "empty", route_min_m=100.0, expert={"stop_short_m": 4.0})
+    short = []
+    for seed in (2, 5, 9):
+        d = _stand_at_red(w, seed)
+        assert abs(d - (0.3 + w.expert.short_m)) < 0.4, (seed, d, w.expert.short_m)  # the red label still on
+        short.append(w.expert.short_m)
+    assert all(0 <= s <= 4.0 for s in short) and max(short) - min(short) > 0.5
 
 
 def test_reaction_delays_are_drawn_per_event_around_their_mean():
@@ -116,6 +140,7 @@ def test_steering_noise_moves_the_car_and_the_expert_corrects():
     ("start_delay_s", 31, "expert.start_delay_s: must be a number in 0..30, not 31"),
     ("steer_noise", 1.5, "expert.steer_noise: must be a number in 0..1, not 1.5"),
     ("steer_noise_peak", "high", "expert.steer_noise_peak: must be a number in 0..1, not 'high'"),
+    ("stop_short_m", 6, "expert.stop_short_m: must be a number in 0..5, not 6"),
     ("blink", 1, f"expert.blink: unknown key; keys: {', '.join(HUMAN_OPTIONS)}"),
 ])
 def test_a_bad_option_is_one_line(key, value, message):
