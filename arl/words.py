@@ -34,7 +34,7 @@ FRAME_S = 0.05
 POLICIES = ("expert", "random")
 #: the expert's human-like behaviours and their ranges (arl.sim.ego.Expert); 0 turns one off
 HUMAN_OPTIONS = {"reaction_s": (0, 5), "start_delay_s": (0, 30), "steer_noise": (0, 1), "steer_noise_peak": (0, 1),
-                 "stop_short_m": (0, 5)}
+                 "stop_short_m": (0, 5), "light_decel": (0, 8)}
 
 #: where a loader decodes the JPEGs (arl.data.jpeg), and what it does with a bad sample
 DECODE = ("workers", "device")

@@ -22,6 +22,7 @@ class Human:
     steer_noise: float = within(*HUMAN_OPTIONS["steer_noise"])
     steer_noise_peak: float = within(*HUMAN_OPTIONS["steer_noise_peak"])
     stop_short_m: float = within(*HUMAN_OPTIONS["stop_short_m"])
+    light_decel: float = within(*HUMAN_OPTIONS["light_decel"])
 
 
 @dataclass

@@ -157,7 +157,7 @@ class Expert:
 
     A perfect autopilot stands only for a reason and starts the frame it clears, so in its
     data a standing car all but means a stop label, and a model that reads its own speed
-    learns that shortcut and never starts (the inertia problem). Four human-like
+    learns that shortcut and never starts (the inertia problem). Five human-like
     behaviours, each off at 0 (so that the benchmark, renderers and benches that do not ask
     for them drive as before), put standing frames with the way clear into the data:
 
@@ -176,6 +176,13 @@ class Expert:
       what it returns (and arl-collect records as ``action``: an inverse or forward
       model must see what moved the car); ``intended`` keeps the expert's own action,
       the corrective one that CIL trained on (``labels.expert_action``).
+    - ``light_decel``: the deceleration (m/s^2) it brakes at for a light, instead of
+      ``decel``: a driver stops firmly at a light that turns, late rather than gently
+      from afar, and CARLA's autopilot braked hard once the light was within 10 m. With
+      the gentle 2.5 m/s^2 it is down to walking pace before the red-light label comes
+      on, so its data has almost no red light seen at speed (8 of 5,645 red frames of a
+      test set faster than 4 m/s, stopping up to 4 m short), which is what a learned
+      driver meets at 20 km/h.
     - ``stop_short_m``: at a light that it stops for, it aims its front at a point short
       of the line by a distance drawn per light from 0 to this, instead of at the line:
       drivers stop where they stop, and CARLA's autopilot (whose data the paper used)
@@ -191,7 +198,7 @@ class Expert:
     def __init__(self, target_speed: float = TARGET_SPEED, turn_speed: float = 4.5, decel: float = 2.5,
                  wander_m: float = 0.15, wander_tau_s: float = 3.0, dt: float = 0.05, reaction_s: float = 0.0,
                  start_delay_s: float = 0.0, steer_noise: float = 0.0, steer_noise_peak: float = 0.3,
-                 stop_short_m: float = 0.0):
+                 stop_short_m: float = 0.0, light_decel: float = 0.0):
         self.target_speed, self.turn_speed, self.decel = target_speed, turn_speed, decel
         # The expert aims at a point that drifts slowly across its lane (an Ornstein-Uhlenbeck
         # offset, std ``wander_m``, at most twice that), as a human or CARLA's autopilot
@@ -201,10 +208,11 @@ class Expert:
         # left and right regimes hold bends and turns only.
         self.wander_m, self.wander_tau_s, self.dt = wander_m, wander_tau_s, dt
         human = check_human({"reaction_s": reaction_s, "start_delay_s": start_delay_s, "steer_noise": steer_noise,
-                             "steer_noise_peak": steer_noise_peak, "stop_short_m": stop_short_m})
+                             "steer_noise_peak": steer_noise_peak, "stop_short_m": stop_short_m,
+                             "light_decel": light_decel})
         self.reaction_s, self.start_delay_s = human["reaction_s"], human["start_delay_s"]
         self.steer_noise, self.steer_noise_peak = human["steer_noise"], human["steer_noise_peak"]
-        self.stop_short_m = human["stop_short_m"]
+        self.stop_short_m, self.light_decel = human["stop_short_m"], human["light_decel"]
         self.short_light, self.short_m = -1, 0.0  # the light last headed for, and how far short of it
         # a spike starts with this chance per frame of driving without one, so that spikes
         # (2 s long on average) fill ``steer_noise`` of the driving time
@@ -284,6 +292,7 @@ class Expert:
                 v_free = min(v_free, self.turn_speed)
         gap = route.end - front + LENGTH / 2
         gap = min(gap, self._path_gap(w, ahead, k, front))
+        light_gap = math.inf
         for j, lane in enumerate(ahead[:2]):
             light = rm.lane_approach[lane]
             if light < 0 or rm.is_connector[lane]:
@@ -297,8 +306,10 @@ class Expert:
                 occ = w.npc_occupancy[rm.lane_node[lane]]
                 stop = occ.sum() - occ[rm.approach_order[light]] > 0
             if stop:
-                gap = min(gap, d - 0.3 - self._short_of(int(light)))
-        v_des = min(v_free, math.sqrt(2 * self.decel * max(0.0, gap)))
+                light_gap = min(light_gap, d - 0.3 - self._short_of(int(light)))
+        v_des = min(v_free, math.sqrt(2 * self.decel * max(0.0, gap)),
+                    math.sqrt(2 * (self.light_decel or self.decel) * max(0.0, light_gap)))
+        gap = min(gap, light_gap)
         if gap < 0.3:
             v_des = 0.0
         if self._held(v, v_des):

@@ -33,8 +33,8 @@ from arl.testing.compose import compose_stage
     (["expert.start_delay_s=later"], "expert.start_delay_s: must be a number in 0..30, not 'later'"),
     (["expert.steer_noise=2"], "expert.steer_noise: must be a number in 0..1, not 2"),
     (["expert.steer_noise_peak=-0.1"], "expert.steer_noise_peak: must be a number in 0..1, not -0.1"),
-    (["+expert.blink=1"], "expert.blink: unknown key; keys: reaction_s, start_delay_s, steer_noise, steer_noise_peak, "
-                          "stop_short_m"),
+    (["+expert.blink=1"], "expert.blink: unknown key; keys: light_decel, reaction_s, start_delay_s, steer_noise, "
+                          "steer_noise_peak, stop_short_m"),
     (["+episods=3"], "episods: unknown key; did you mean episodes?"),
     (["weather=snow"], "weather: unknown weather 'snow'; weathers: "),
     (["weather=[]"], "weather: no weather given"),
@@ -71,7 +71,7 @@ def test_the_collection_drives_the_human_like_expert_and_records_both_actions():
     spec = spec_from_config(compose_stage("collect", "cameras=[central]", "traffic=empty", "expert.steer_noise=1",
                                           "expert.start_delay_s=1"))
     assert spec.expert == {"reaction_s": 1.5, "start_delay_s": 1.0, "steer_noise": 1.0, "steer_noise_peak": 0.3,
-                           "stop_short_m": 4.0}
+                           "stop_short_m": 2.5, "light_decel": 6.0}
     worker = Worker()
     metas = [f["meta"] for f in drive_episode(worker, spec, 0, 0, 200)]
     assert worker.env(spec).world.expert.steer_noise == 1.0

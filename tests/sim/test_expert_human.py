@@ -10,7 +10,8 @@ from arl.config import ConfigError
 from arl.sim.ego import HUMAN_OPTIONS
 from arl.sim.world import World
 
-ALL_ON = {"reaction_s": 1.0, "start_delay_s": 2.0, "steer_noise": 0.3, "steer_noise_peak": 0.4, "stop_short_m": 4.0}
+ALL_ON = {"reaction_s": 1.0, "start_delay_s": 2.0, "steer_noise": 0.3, "steer_noise_peak": 0.4, "stop_short_m": 4.0,
+          "light_decel": 4.0}
 
 
 def drive(w, seed, frames):
@@ -25,7 +26,7 @@ def drive(w, seed, frames):
 
 def test_the_world_drives_as_before_unless_asked():
     w = World("town01", "regular")
-    keys = ("reaction_s", "start_delay_s", "steer_noise", "stop_short_m")
+    keys = ("reaction_s", "start_delay_s", "steer_noise", "stop_short_m", "light_decel")
     assert {k: getattr(w.expert, k) for k in keys} == dict.fromkeys(keys, 0.0)
     off = World("town01", "regular", expert=dict.fromkeys(keys, 0))
     for (la, a, i), (lb, b, _) in zip(drive(w, 4, 300), drive(off, 4, 300)):
@@ -91,6 +92,25 @@ def test_at_a_red_light_it_stops_short_of_the_line_by_its_draw():
     assert all(0 <= s <= 4.0 for s in short) and max(short) - min(short) > 0.5
 
 
+def test_a_firm_stop_at_lights_brings_red_lights_seen_at_speed():
+    """Stopping short (stop_short_m), it brakes from further back; with light_decel it
+    still meets the red-light label (10 m from the head) at speed, and runs no light."""
+    def red_speeds(expert):
+        w = World("town01", "empty", route_min_m=100.0, expert=expert)
+        speeds = []
+        for seed in range(4):
+            labels = w.reset(seed)
+            for _ in range(1500):
+                if labels["red_light"]:
+                    speeds.append(labels["speed"])
+                labels = w.step(w.expert_action())
+            assert w.infractions["red_lights_crossed"] == 0
+        return np.array(speeds)
+
+    gentle, firm = red_speeds({"stop_short_m": 2.5}), red_speeds({"stop_short_m": 2.5, "light_decel": 6.0})
+    assert (firm > 4.5).sum() >= 5 and (gentle > 4.5).sum() == 0, ((gentle > 4.5).sum(), (firm > 4.5).sum())
+
+
 def test_reaction_delays_are_drawn_per_event_around_their_mean():
     w = World("town01", "empty", expert={"reaction_s": 1.5})
     w.reset(0)
@@ -141,6 +161,7 @@ def test_steering_noise_moves_the_car_and_the_expert_corrects():
     ("steer_noise", 1.5, "expert.steer_noise: must be a number in 0..1, not 1.5"),
     ("steer_noise_peak", "high", "expert.steer_noise_peak: must be a number in 0..1, not 'high'"),
     ("stop_short_m", 6, "expert.stop_short_m: must be a number in 0..5, not 6"),
+    ("light_decel", -2, "expert.light_decel: must be a number in 0..8, not -2"),
     ("blink", 1, f"expert.blink: unknown key; keys: {', '.join(HUMAN_OPTIONS)}"),
 ])
 def test_a_bad_option_is_one_line(key, value, message):
