@@ -28,10 +28,10 @@ expert:                   # the expert's human-like behaviours (arl.sim.ego.Expe
   steer_noise: 0.0        # share of its driving time with a steering spike added (CIL's noise), 0..1;
                           # `action` is what the car executed, labels.expert_action the expert's own
   steer_noise_peak: 0.3   # the spikes' peak, in steer units, 0..1
-  stop_short_m: 5.0       # at a light it stops for, it stops short of the line by up to this (uniform per
+  stop_short_m: 2.5       # at a light it stops for, it stops short of the line by up to this (uniform per
                           # light), 0..5 m: a learned car, which stops where it first sees red, must have seen
                           # green and red lights from there
-  light_decel: 8.0        # m/s^2 it brakes at for a light (0: its gentle 2.5, which has it at walking pace
+  light_decel: 6.0        # m/s^2 it brakes at for a light (0: its gentle 2.5, which has it at walking pace
                           # before the red-light label comes on), 0..8
 jpeg_quality: 90
 workers: 2

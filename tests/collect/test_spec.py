@@ -71,7 +71,7 @@ def test_the_collection_drives_the_human_like_expert_and_records_both_actions():
     spec = spec_from_config(compose_stage("collect", "cameras=[central]", "traffic=empty", "expert.steer_noise=1",
                                           "expert.start_delay_s=1"))
     assert spec.expert == {"reaction_s": 1.5, "start_delay_s": 1.0, "steer_noise": 1.0, "steer_noise_peak": 0.3,
-                           "stop_short_m": 5.0, "light_decel": 8.0}
+                           "stop_short_m": 2.5, "light_decel": 6.0}
     worker = Worker()
     metas = [f["meta"] for f in drive_episode(worker, spec, 0, 0, 200)]
     assert worker.env(spec).world.expert.steer_noise == 1.0
