@@ -25,12 +25,12 @@ probe_steps: {linear: 20000, finetune: 2000}  # fine-tuning trains the whole enc
                       # (17 passes over the 0.2 h labels, the loss flat from about step 800) are about
                       # 20 min of one core; 4,000 took 39 min each
 probe_batch_size: 120
-finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none, balance: standing}  # arl-probe's measures
-                      # against the inertia problem (conf/probe.yaml), for every fine-tuning. balance=standing
-                      # (frames weighed so that standing says nothing of a label) drove BC to 76 % of town01's
-                      # empty routes against 56 % with the paper's weighting (scale.finetune.balance=label);
-                      # speed_loss 0.2 with speed_dropout 0.5 drove worse (16 %): docs/results/README.md,
-                      # "Fine-tuning against the speed shortcut"
+finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none, balance: standing_near}  # arl-probe's
+                      # measures against the inertia problem (conf/probe.yaml), for every fine-tuning.
+                      # standing_near (frames weighed so that neither standing nor standing with a light ahead
+                      # says anything of a label) drove BC better in town01 than balance=standing on all three
+                      # data sets of docs/results/README.md, "Where the red-light label comes on" (52 / 40 / 44
+                      # against 32 / 8 / 16 %); the paper's weighting is scale.finetune.balance=label
 routes: 25
 max_route_m: 300      # routes cut at about 300 m: a model-driven CPU episode is then 10-25 s (a car that never moves: about 50 s)
 repetitions: 1
