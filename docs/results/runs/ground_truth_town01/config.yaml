@@ -20,6 +20,7 @@ agent:
 stage: drive
 town:
 - town01
+- town02
 traffic:
 - empty
 - regular
@@ -36,10 +37,12 @@ routes: 25
 route: null
 max_route_m: null
 max_steps: null
+blocked_s: null
 repetitions: 1
 seed: 0
 workers: 1
+batch: 8
 video: false
-progress: true
+progress: false
 label: null
-out_dir: runs/drive/gt_town01
+out_dir: runs/drive/gt_full
