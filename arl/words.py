@@ -41,7 +41,7 @@ DECODE = ("workers", "device")
 ON_ERROR = ("raise", "skip")
 
 #: what a probe's heads see (``arl-probe inputs=``), how it trains, how it augments
-INPUTS = ("joint", "image", "no_speed")
+INPUTS = ("joint", "image", "no_speed", "classes_on_image")
 PROBE_MODES = ("linear", "finetune")
 AUGMENTS = ("none", "photometric")
 #: how fine-tuning weighs a class affordance's frames: by label, by (standing, label) cell, or by

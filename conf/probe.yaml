@@ -15,6 +15,8 @@ mode: linear
 inputs: joint           # joint: the heads see z of image, speed and command (the paper);
                         # image: the encoder's image features alone (a control for what speed gives away)
                         # no_speed: z with the speed held at 0 (image and command; a control for stops learnt from speed)
+                        # classes_on_image: the class heads (hazards, red light) see the image features alone,
+                        # relative_angle z (finetune only; a stop head can read neither speed nor command)
 affordances: [pedestrian_hazard, vehicle_hazard, red_light, relative_angle]
 data:
   train: ???            # the labelled subset (arl data subset ...)

@@ -37,6 +37,8 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
     ("probe", ["lr=nan"], "lr: must be a number > 0, not nan"),
     ("probe", ["steps=0"], "steps: must be a whole number >= 1, not 0"),
     ("probe", ["mode=deep"], "mode: 'deep' is not one of linear, finetune"),
+    ("probe", ["inputs=classes_on_image"], "inputs: classes_on_image needs mode=finetune, not mode=linear "
+                                           "(a linear probe's controls are inputs=image and inputs=joint)"),
     ("probe", ["+trainer.max_stepz=3"], "trainer.max_stepz: unknown key; did you mean trainer.max_steps?"),
     ("drive", ["routes=abc"], "routes: must be a whole number, not 'abc'"),
     ("drive", ["max_route_m=-5"], "max_route_m: must be a number > 0 or null, not -5"),
@@ -47,7 +49,8 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
     ("report", ["~runs"], "runs: is not set; give a folder of run folders or a list of them, e.g. runs=runs/probe"),
     ("reproduce", ["scale.routes=0"], "scale.routes: must be a whole number in 1..25, not 0"),
     ("reproduce", ["scale.pretrain_steps=-3"], "scale.pretrain_steps: must be a whole number >= 1, not -3"),
-    ("reproduce", ["probe.inputs=[joint,imag]"], "probe.inputs: 'imag' is not one of joint, image, no_speed"),
+    ("reproduce", ["probe.inputs=[joint,imag]"],
+     "probe.inputs: 'imag' is not one of joint, image, no_speed, classes_on_image"),
     ("reproduce", ["+pretrain.0.data=x"], "pretrain[0].data: unknown key; did you mean pretrain[0].dataset?"),
     ("reproduce", ["pretrain.0.objective=[1]"], "pretrain[0].objective: must be a string, not [1]"),
     ("reproduce", ["pretrain.0.dataset=expertt"], "pretrain[0].dataset: 'expertt' is not a key of datasets "

@@ -22,7 +22,11 @@ WEIGHTS, SPEC = "affordance_model.pt", "affordance_model.yaml"
 # INPUTS, what the heads see: the encoder's z of image, speed and command (the paper); the
 # image features alone (a control: how much of a score the measurements give away); or z
 # with the speed held at 0, so image and command only (a control for stops learnt from the
-# car's own speed, which can hold a fine-tuned car at its spawn point)
+# car's own speed, which can hold a fine-tuned car at its spawn point); or, classes_on_image,
+# the class heads (hazards, red light) on the image features and the regression heads
+# (relative_angle, which needs the command at a junction) on z: a stop head then cannot
+# read a stop from the speed or the command (fine-tuning only: a linear probe has both
+# controls already, inputs=image and inputs=joint)
 
 
 def affordances_by_name(names) -> list:
@@ -38,22 +42,36 @@ def affordances_by_name(names) -> list:
     return out
 
 
-def check_inputs(inputs: str) -> str:
+def check_inputs(inputs: str, mode: str) -> str:
     if inputs not in INPUTS:
         raise ConfigError(f"inputs: '{inputs}' is not one of {', '.join(INPUTS)}")
+    if inputs == "classes_on_image" and mode != "finetune":
+        raise ConfigError(f"inputs: classes_on_image needs mode=finetune, not mode={mode} (a linear probe's "
+                          f"controls are inputs=image and inputs=joint)")
     return inputs
+
+
+def on_image(affordance, inputs: str) -> bool:
+    """Whether this affordance's head sees the image features rather than z."""
+    return inputs == "image" or (inputs == "classes_on_image" and affordance.kind in ("binary", "classes"))
 
 
 def heads_input(encoder: nn.Module, inputs: str, image, speed, command, return_image_features: bool = False):
     """What the heads of an ``inputs`` model see; ``image`` never looks at speed or command,
-    ``no_speed`` never at speed (a constant speed input leaves the heads nothing of it).
-    ``return_image_features`` adds the pooled image features of the same trunk pass (for
-    fine-tuning's speed branch, which must not see the speed it predicts)."""
+    ``no_speed`` never at speed (a constant speed input leaves the heads nothing of it),
+    ``classes_on_image`` gives both z and the image features ({"z": ..., "image": ...},
+    each head takes its own). ``return_image_features`` adds the pooled image features of
+    the same trunk pass (for fine-tuning's speed branch, which must not see the speed it
+    predicts)."""
     if inputs == "image":
         feat = encoder.image_features(image)
         return (feat, feat) if return_image_features else feat
     if inputs == "no_speed":
         speed = torch.zeros_like(speed, dtype=torch.float32)
+    if inputs == "classes_on_image":
+        z, feat = encoder.encode(image, speed, command, True)
+        both = {"z": z, "image": feat}
+        return (both, feat) if return_image_features else both
     return encoder.encode(image, speed, command, return_image_features)
 
 
@@ -66,14 +84,18 @@ class AffordanceModel(nn.Module):
         if mode not in PROBE_MODES:
             raise ConfigError(f"mode: '{mode}' is not one of {', '.join(PROBE_MODES)}")
         self.encoder, self.encoder_spec, self.mode = encoder, dict(encoder_spec), mode
-        self.inputs = check_inputs(inputs)
+        self.inputs = check_inputs(inputs, mode)
         self.affordances = list(affordances)
-        width = encoder.image_dim if inputs == "image" else encoder.out_dim
-        self.heads = nn.ModuleDict({a.name: a.head(width, mode) for a in self.affordances})
+        self.sees_image = {a.name: on_image(a, inputs) for a in self.affordances}
+        self.heads = nn.ModuleDict({a.name: a.head(encoder.image_dim if self.sees_image[a.name] else encoder.out_dim,
+                                                   mode) for a in self.affordances})
         if inputs == "image":  # the measurement branches take no part: nothing trains them (DDP wants to know)
             encoder.measurement_parameters_requires_grad_(False)
 
-    def forward_features(self, z: torch.Tensor) -> dict[str, torch.Tensor]:
+    def forward_features(self, z) -> dict[str, torch.Tensor]:
+        """``z``: what ``heads_input`` gave, one tensor or, for ``classes_on_image``, both."""
+        if isinstance(z, dict):
+            return {name: head(z["image" if self.sees_image[name] else "z"]) for name, head in self.heads.items()}
         return {name: head(z) for name, head in self.heads.items()}
 
     def forward(self, image, speed, command) -> dict[str, torch.Tensor]:

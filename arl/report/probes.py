@@ -14,7 +14,8 @@ PRETRAINING = {"none": "No pre-training", "imagenet": "ImageNet", "stdim": "Cont
                "forward": "Forward", "inverse": "Inverse", "bc": "Behaviour Cloning"}
 ORDER = list(PRETRAINING)
 # a probe's ``inputs`` in its row name
-INPUTS_SUFFIX = {"joint": "", "image": " (image only)", "no_speed": " (no speed)"}
+INPUTS_SUFFIX = {"joint": "", "image": " (image only)", "no_speed": " (no speed)",
+                 "classes_on_image": " (class heads on the image)"}
 
 
 def labels_name(labels: str) -> str:

@@ -266,15 +266,18 @@ def test_probe_callback_logs_metrics(frames_data, tmp_path):
 
 # ---- the controls: image only, no speed
 
-# what each ``inputs`` lets the heads see: (speed, command)
-SEES = {"joint": (True, True), "image": (False, False), "no_speed": (False, True)}
+# what each ``inputs`` lets the heads see, (speed, command): of the class heads, of relative_angle
+SEES = {"joint": ((True, True), (True, True)), "image": ((False, False), (False, False)),
+        "no_speed": ((False, True), (False, True)), "classes_on_image": ((False, False), (True, True))}
+CLASS_HEADS = ("pedestrian_hazard", "vehicle_hazard", "red_light")
 
 
 @pytest.mark.parametrize("inputs", sorted(SEES))
 def test_the_heads_see_what_their_inputs_name(inputs):
     """``inputs=image``: the heads see the encoder's image features, so speed and command
     change nothing (and their branches never run); ``no_speed``: the command changes the
-    output and the speed does not; the joint model sees both."""
+    output and the speed does not; ``classes_on_image``: the class heads as ``image``,
+    relative_angle as the joint model, which sees both."""
     torch.manual_seed(0)
     image = torch.randint(0, 255, (4, 3, 88, 200), dtype=torch.uint8)
     speed, command = torch.tensor([0.0, 1.0, 5.0, 9.0]), torch.tensor([0, 1, 2, 3])
@@ -286,15 +289,18 @@ def test_the_heads_see_what_their_inputs_name(inputs):
     with torch.no_grad():
         base = model(image, speed, command)
         other_speed, other_command = model(image, speed.flip(0) + 3, command), model(image, speed, (command + 1) % 4)
-    sees = tuple(not all(torch.equal(base[k], o[k]) for k in base) for o in (other_speed, other_command))
+    sees = tuple(tuple(not all(torch.equal(base[k], o[k]) for k in heads) for o in (other_speed, other_command))
+                 for heads in (CLASS_HEADS, ["relative_angle"]))
     assert sees == SEES[inputs] and bool(calls) == (inputs != "image")
-    if inputs == "image":
+    if inputs in ("image", "classes_on_image"):
         assert model.heads["red_light"][0].in_features == enc.image_dim
+        assert model.heads["relative_angle"][0].in_features == (enc.image_dim if inputs == "image" else enc.out_dim)
+    if inputs == "image":
         assert not any(p.requires_grad for p in enc.join.parameters())
 
 
 def test_unknown_inputs_are_refused_with_the_known_ones():
-    with pytest.raises(ConfigError, match="inputs: 'speed' is not one of joint, image, no_speed"):
+    with pytest.raises(ConfigError, match="inputs: 'speed' is not one of joint, image, no_speed, classes_on_image"):
         AffordanceModel(build_plugin("encoders", {"name": "tiny"}), {"name": "tiny"}, affordances_by_name(FOUR),
                         "linear", "speed")
 
@@ -306,7 +312,8 @@ def test_control_probe_runs_are_recorded_and_cached_apart(mode, frames_data, tmp
     ckpt = _encoder_run(tmp_path, "none", frames_data)
     common = [f"encoder_ckpt={ckpt}", f"data.train={frames_data}", f"data.test={frames_data}", f"mode={mode}",
               "steps=3" if mode == "finetune" else "steps=20", "batch_size=16"]
-    for inputs in ("joint", "image", "no_speed") if mode == "linear" else ("image", "no_speed"):  # joint: the CLI test
+    for inputs in ("joint", "image", "no_speed") if mode == "linear" else ("image", "no_speed", "classes_on_image"):
+        # joint: the CLI test
         out = tmp_path / inputs
         run(_probe_cfg(out, *common, f"inputs={inputs}", f"feature_cache={tmp_path / 'cache'}"), out)
         assert json.loads((out / "probe.json").read_text())["inputs"] == inputs
@@ -314,8 +321,8 @@ def test_control_probe_runs_are_recorded_and_cached_apart(mode, frames_data, tmp
         assert model.inputs == inputs
         pred = [model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, v), np.full(2, c))
                 for v, c in ((0, 0), (8, 3))]
-        if inputs == "image":
-            assert all(np.array_equal(pred[0][k], pred[1][k]) for k in FOUR)
+        if inputs in ("image", "classes_on_image"):
+            assert all(np.array_equal(pred[0][k], pred[1][k]) for k in (FOUR if inputs == "image" else CLASS_HEADS))
         if inputs == "no_speed":  # the same command at another speed: the same prediction
             same_command = model.predict(np.zeros((2, 88, 200, 3), np.uint8), np.full(2, 8.0), np.full(2, 0))
             assert all(np.array_equal(pred[0][k], same_command[k]) for k in FOUR)
@@ -596,7 +603,8 @@ def test_balance_standing_weighs_each_frame_by_its_cell(frames_data):
 FINETUNE_OPTIONS = {"speed_loss": ["speed_loss=0.5"], "speed_dropout": ["speed_dropout=0.5"],
                     "augment": ["augment.name=photometric", "augment.noise=0.02"],
                     "balance": ["balance=standing"], "balance_near": ["balance=standing_near"],
-                    "all": ["speed_loss=0.1", "speed_dropout=0.3", "augment.name=photometric"]}
+                    "all": ["speed_loss=0.1", "speed_dropout=0.3", "augment.name=photometric"],
+                    "classes_on_image": ["inputs=classes_on_image", "speed_loss=0.1", "balance=standing_near"]}
 
 
 @pytest.mark.parametrize("option", sorted(FINETUNE_OPTIONS))
