@@ -17,13 +17,12 @@ batch_size: 64
 cameras: [central, left, right]
 loader_workers: 1
 labels:               # labelled frames, the same for every table: 2,880 (0.04 h) is 1:50 of
-  one_percent: 0.04h  # cpu_t1_50h (the paper's 1 % is 1:100), 14,400 (0.2 h) 1:10 of it
-  ten_percent: 0.2h   # (the paper's 10 %)
-  half_hour: 0.04h    # Table 4's 0.5 h and 5 h of labels: 1 % and 10 % of the 50 h set
-  five_hours: 0.2h
+  one_percent: 0.04h  # cpu_t1_50h (the paper's 1 % is 1:100); the driving tables' 72,000 (1 h)
+  ten_percent: 1h     # are 1:2 of it (the paper's 10 % is 1:10): 0.2 h (1:10) drove BC to 40 % of
+  half_hour: 0.04h    # town01 crossing 30 % of the red lights, 1 h to 68 % crossing none (docs/results/
+  five_hours: 1h      # README.md, "What the stop heads see"); Table 4's 0.5 h and 5 h are these two
 probe_steps: {linear: 20000, finetune: 2000}  # fine-tuning trains the whole encoder: 2,000 steps of 120
-                      # (17 passes over the 0.2 h labels, the loss flat from about step 800) are about
-                      # 20 min of one core; 4,000 took 39 min each
+                      # (3.3 passes over the 1 h labels) are 10-20 min of one core; 4,000 took 39 min each
 probe_batch_size: 120
 finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none, balance: standing_near}  # arl-probe's
                       # measures against the inertia problem (conf/probe.yaml), for every fine-tuning.

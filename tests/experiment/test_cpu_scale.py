@@ -41,7 +41,7 @@ def test_cpu_labels_keep_the_stated_proportions():
     hours = {k: float(str(v).removesuffix("h")) for k, v in scale.labels.items()}
     unlabelled = frames("cpu_t1_50h")
     assert unlabelled / (hours["one_percent"] * 3600 * FPS) == pytest.approx(50)   # the paper's 100 : 1
-    assert unlabelled / (hours["ten_percent"] * 3600 * FPS) == pytest.approx(10)   # and 10 : 1
+    assert unlabelled / (hours["ten_percent"] * 3600 * FPS) == pytest.approx(2)    # 2 : 1, not 10 : 1 (it drives)
     assert hours["half_hour"] == hours["one_percent"] and hours["five_hours"] == hours["ten_percent"]
     assert scale.lr_halve_at == 0.75 * scale.pretrain_steps
 
