@@ -21,7 +21,9 @@ torch import, and ``from arl.api import Objective`` no simulator.
 - studies (what the study scripts in tools/ drive and read; they import arl.api only):
   driving outside arl-drive: ``make_env``, ``run_episode``, ``route_spec``, ``build_agent``,
   ``controller_config`` (the committed affordance controller, conf/agent/affordances.yaml),
-  ``Condition``, ``episode_seed``, ``run_conditions``, ``summarise``; data:
+  ``Condition``, ``episode_seed``, ``run_conditions``, ``summarise``; towns' looks:
+  ``resolve_town`` (a town's spec by name), ``palette_for``, ``borrowed`` (a palette with
+  parts of another's); data:
   ``dataset_samples`` (every sample's meta.json, no image decoded), ``ShardDataModule``,
   ``STANDING_MPS`` (a car slower stands still); probing: ``f1_positive``, ``plugin_config``
   (a plugin's config as the stages compose it); pictures: ``contact_sheet``,
@@ -57,6 +59,7 @@ _WHERE = {
     "build_agent": "arl.drive.agent", "controller_config": "arl.plugins.agents.affordances",
     "Condition": "arl.drive.benchmark", "episode_seed": "arl.drive.benchmark", "run_conditions": "arl.drive.benchmark",
     "summarise": "arl.drive.results",
+    "resolve_town": "arl.sim.world", "palette_for": "arl.sim.render.palette", "borrowed": "arl.sim.render.palette",
     "dataset_samples": "arl.data.scan", "ShardDataModule": "arl.data.datamodule", "STANDING_MPS": "arl.data.format",
     "f1_positive": "arl.probe.affordance", "plugin_config": "arl.testing.compose",
     "contact_sheet": "arl.sim.render.sheet", "world_frames": "arl.sim.render.sheet",

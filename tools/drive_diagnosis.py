@@ -7,7 +7,10 @@ errors: a car that never leaves its spawn point is held by a hazard or red light
 predicts and the truth does not hold (a false stop), and a red light crossed is one it
 did not predict in the seconds before the line. A model that reads the speed may learn
 that a standing car stands for a reason (the expert stops only for hazards and lights),
-so each standing frame is also predicted as if the car were moving. Writes OUT.{md,json}:
+so each standing frame is also predicted as if the car were moving. ``--look
+town01:road`` drives the towns with part of their palette (a ground material by name,
+``buildings``, or ``all``) taken from another town's, the layout, lights and routes
+unchanged: which part of a new town's look holds the car. Writes OUT.{md,json}:
 
     python tools/drive_diagnosis.py --models runs/experiments/table3_driving_cpu/probe/{bc,inverse}/seed0 \
         --conditions town01/train town02/new --routes 17 --max-route-m 300 --max-steps 200 \
@@ -19,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -29,14 +33,29 @@ MOVING_MS = 5.0    # the speed told to the model on a standing frame, to ask whe
 BEFORE_S = 2.0     # a red light crossed: was it predicted in these seconds before the line?
 
 
+def town_with_look(town: str, look: str | None):
+    """The town's spec; with ``look`` ('DONOR:PART,PART'), part of its palette from the
+    donor town's (a one-line ConfigError naming a bad town or part)."""
+    from arl.api import ConfigError, borrowed, palette_for, resolve_town
+
+    spec = resolve_town(town)
+    if look is None:
+        return spec
+    donor, _, parts = look.partition(":")
+    if not parts:
+        raise ConfigError(f"--look: '{look}' is not DONOR:PART[,PART] (e.g. town01:road)")
+    return replace(spec, style=borrowed(palette_for(spec.style), palette_for(resolve_town(donor).style),
+                                        parts.split(",")))
+
+
 def diagnose(model: str, town: str, traffic: str, weather: str, routes: int, max_route_m: float | None,
-             max_steps: int | None) -> list[dict]:
+             max_steps: int | None, look: str | None = None) -> list[dict]:
     """Per route: the outcome, the frames it stood still and what held it there, and for
     each red light crossed whether the model saw it."""
     # the driving stack (torch, the agent) loads only to drive, so that --help is quick
     from arl.api import CENTRAL, Condition, build_agent, controller_config, make_env, route_spec, run_episode
 
-    env = make_env(town, traffic, ["central"], max_steps)
+    env = make_env(town_with_look(town, look), traffic, ["central"], max_steps)
     before = int(round(BEFORE_S / env.unwrapped.world.dt))
     agent = build_agent({**controller_config(), "affordances": "model", "model_ckpt": model})
     cond = Condition(agent={}, town=town, traffic=traffic, weather=weather, routes=list(range(routes)),
@@ -75,7 +94,8 @@ def diagnose(model: str, town: str, traffic: str, weather: str, routes: int, max
             fp = sum(f["pred"][k] and not f["true"][k] for f in frames)
             fn = sum(not f["pred"][k] and f["true"][k] for f in frames)
             on_policy[k] = {"tp": tp, "fp": fp, "fn": fn}
-        rows.append({"model": model, "town": town, "route": route, "weather": w, "outcome": ep.outcome,
+        rows.append({"model": model, "town": town if look is None else f"{town} ({look})", "route": route,
+                     "weather": w, "outcome": ep.outcome,
                      "completion": ep.completion, "frames": len(frames), "stopped_frames": len(stopped),
                      "false_stop_frames": false_stop, "false_stop_frames_if_moving": false_stop_moving,
                      "red_crossed_seen": seen, "red_crossed_missed": missed,
@@ -135,6 +155,8 @@ def main() -> None:
     ap.add_argument("--routes", type=int, default=25, help="the first N routes, weathers cycled as the benchmark's")
     ap.add_argument("--max-route-m", type=float, default=None)
     ap.add_argument("--max-steps", type=int, default=None, help="cut each episode (a standing car costs the most)")
+    ap.add_argument("--look", default=None, help="DONOR:PART[,PART]: paint PARTs (ground materials, buildings, all) "
+                                                 "of each town with the DONOR town's colours")
     ap.add_argument("--out", default="docs/results/drive_diagnosis")
     args = ap.parse_args()
     t0 = time.perf_counter()
@@ -142,8 +164,16 @@ def main() -> None:
     bad = [c for c, parts in zip(args.conditions, conditions) if len(parts) != 2]
     if bad:
         ap.error(f"--conditions: '{bad[0]}' is not TOWN/WEATHER-SET (e.g. town02/new)")
+    from arl.api import ConfigError, PluginError
+
+    try:  # a bad --look is one line before anything drives
+        for town, _ in conditions:
+            town_with_look(town, args.look)
+    except (ConfigError, PluginError) as e:
+        ap.error(str(e))
     rows = [r for m in args.models for town, weather in conditions
-            for r in diagnose(m, town, args.traffic, weather, args.routes, args.max_route_m, args.max_steps)]
+            for r in diagnose(m, town, args.traffic, weather, args.routes, args.max_route_m, args.max_steps,
+                              args.look)]
     seconds = time.perf_counter() - t0
     cmd = "python tools/drive_diagnosis.py " + " ".join(
         f"--{k.replace('_', '-')} {' '.join(v) if isinstance(v, list) else v}" for k, v in vars(args).items()

@@ -60,3 +60,18 @@ def test_the_rates_and_the_page_count_what_was_measured(tool):
     text = tool.to_markdown([row], "cmd", 1.0, "town01")
     assert "| m | town01 | 0 | clear_noon | success | 99 | 10 | 2 | 0 / 1 / 0 | 0 / 0 / 0 | 1 / 2 |" in text
     assert "| m | town01 | 0.0 / 50.0 | 0.0 / 50.0 | 0.0 / 50.0 |" in text
+
+
+def test_a_borrowed_look_repaints_the_town_and_names_it_in_the_rows(tool, monkeypatch):
+    from arl.config import ConfigError
+    from arl.sim.render.palette import PALETTES
+
+    spec = tool.town_with_look("town02", "town01:road,buildings")
+    plain = tool.town_with_look("town02", None)
+    assert (spec.xs, spec.ys, spec.removed, spec.traffic) == (plain.xs, plain.ys, plain.removed, plain.traffic)
+    assert spec.style.ground[1] == PALETTES["town01"].ground[1] and spec.style.ground[0] == PALETTES["town02"].ground[0]
+    assert spec.style.buildings == PALETTES["town01"].buildings
+    with pytest.raises(ConfigError, match="is not DONOR:PART"):
+        tool.town_with_look("town02", "town01")
+    (row,) = _diagnose(tool, monkeypatch, red_light=1, max_route_m=40.0, max_steps=10, look="town02:all")
+    assert row["town"] == "town01 (town02:all)" and row["frames"] == 10

@@ -9,9 +9,12 @@ stable pick so that such a town still renders (and always the same way).
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+
+from arl.config import ConfigError
+from arl.sim.scene import MATERIALS
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,23 @@ PALETTES = {
         window=(56, 70, 92), roof=(70, 70, 76),
     ),
 }
+
+
+BUILDING_FIELDS = ("buildings", "window", "roof")
+LOOK_PARTS = (*MATERIALS, "buildings")  # what borrowed() can take; "buildings" is BUILDING_FIELDS
+
+
+def borrowed(palette: Palette, donor: Palette, parts) -> Palette:
+    """``palette`` with ``parts`` (ground materials by name, ``buildings``, or ``all``)
+    taken from ``donor``: a town painted in part with another's colours tells which part
+    of its look a model reads (tools/drive_diagnosis.py --look)."""
+    parts = tuple(LOOK_PARTS if tuple(parts) == ("all",) else parts)
+    unknown = [p for p in parts if p not in LOOK_PARTS]
+    if unknown:
+        raise ConfigError(f"look: unknown part '{unknown[0]}'; known: all, {', '.join(LOOK_PARTS)}")
+    ground = tuple(donor.ground[i] if m in parts else palette.ground[i] for i, m in enumerate(MATERIALS))
+    fields = {f: getattr(donor, f) for f in BUILDING_FIELDS} if "buildings" in parts else {}
+    return replace(palette, ground=ground, **fields)
 
 
 def palette_for(style: "str | Palette") -> Palette:
