@@ -44,6 +44,7 @@ augment:                # photometric jitter of the training frames, one draw pe
   contrast: 0.4
   saturation: 0.4
   hue: 0.05             # a shift drawn from [-hue, hue] of the colour circle (at most 0.5)
+  gamma: 0.0            # a tone curve x^g, g log-uniform in [1 / (1 + gamma), 1 + gamma] (at most 3)
   noise: 0.0            # std of Gaussian pixel noise, in [0, 1] pixel units
 feature_cache: ${oc.env:ARL_CACHE_DIR,${oc.env:HOME,/tmp}/.cache/arl}/features   # null: no cache
 label: null             # the report's row name; default: the encoder's pre-training objective

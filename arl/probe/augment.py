@@ -8,7 +8,12 @@ that would move the hazards and turn the angle to the route.
 
 Each image draws its own brightness, contrast and saturation factors from
 [1 - s, 1 + s] and a hue shift from [-hue, hue] (torchvision ColorJitter's ranges, in
-that fixed order), then Gaussian noise of std ``noise``. The probe fine-tunes on the
+that fixed order), then a gamma log-uniform in [1 / (1 + gamma), 1 + gamma], then
+Gaussian noise of std ``noise``. The gamma is there for the town02 look: the heads read
+the road's tone (town02's asphalt, 84 against town01's 118 of 255, holds most of their
+false pedestrian stops there; docs/results), and a tone curve moves the mid-greys of the
+road while a brightness factor moves everything alike; it keeps each pixel's hue, so a red
+lamp stays red. The probe fine-tunes on the
 central camera alone, so an image is a frame; a frame of several cameras would want one
 draw for all (the weather and the light are the same in each), but nothing here takes
 several. The draws come from the caller's generator, so a seed gives the same batches.
@@ -40,9 +45,10 @@ def blend(image: torch.Tensor, other: torch.Tensor, factor: torch.Tensor) -> tor
 class Photometric:
     """Per-image colour jitter and noise of uint8 (or float in [0, 1]) [B, 3, H, W] -> float in [0, 1]."""
 
-    def __init__(self, brightness: float, contrast: float, saturation: float, hue: float, noise: float):
+    def __init__(self, brightness: float, contrast: float, saturation: float, hue: float, noise: float,
+                 gamma: float = 0.0):
         self.brightness, self.contrast, self.saturation = brightness, contrast, saturation
-        self.hue, self.noise = hue, noise
+        self.hue, self.noise, self.gamma = hue, noise, gamma
 
     def __call__(self, image: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
         x = image.float().div(255.0) if image.dtype == torch.uint8 else image.float()
@@ -54,6 +60,10 @@ class Photometric:
         if self.hue > 0:
             shifts = self.hue * (2 * torch.rand(n, generator=generator, device=dev) - 1)
             x = torch.stack([TF.adjust_hue(img, float(h)) for img, h in zip(x, shifts.tolist())])
+        if self.gamma > 0:
+            span = torch.log1p(torch.tensor(self.gamma))
+            gammas = torch.exp(span * (2 * torch.rand(n, generator=generator, device=dev) - 1)).view(-1, 1, 1, 1)
+            x = x.clamp(min=0).pow(gammas)
         if self.noise > 0:
             x = (x + self.noise * torch.randn(x.shape, generator=generator, device=dev)).clamp_(0, 1)
         return x
@@ -63,4 +73,5 @@ def build_augment(section) -> Photometric | None:
     """The augmentation an ``augment`` config section names (None: ``none``)."""
     if section.name == "none":
         return None
-    return Photometric(section.brightness, section.contrast, section.saturation, section.hue, section.noise)
+    return Photometric(section.brightness, section.contrast, section.saturation, section.hue, section.noise,
+                       section.gamma)

@@ -30,6 +30,7 @@ class Augment:
     contrast: float = within(0, 1)
     saturation: float = within(0, 1)
     hue: float = within(0, 0.5)
+    gamma: float = within(0, 3)
     noise: float = within(0, 1)
 
 

@@ -493,20 +493,22 @@ def test_speed_dropout_holds_the_speed_at_0_for_its_share_of_frames(p, frames_da
 
 
 def test_photometric_augment_is_torchvisions_jitter_per_image():
-    """Each image's brightness, contrast, saturation and hue, as torchvision's functional
-    ops apply them one image at a time with the factors drawn for it."""
+    """Each image's brightness, contrast, saturation, hue and gamma, as torchvision's
+    functional ops apply them one image at a time with the factors drawn for it."""
     from torchvision.transforms.v2 import functional as TF
 
     from arl.probe.augment import Photometric
 
     image = torch.randint(0, 256, (5, 3, 88, 200), dtype=torch.uint8, generator=torch.Generator().manual_seed(1))
-    got = Photometric(0.4, 0.3, 0.5, 0.1, 0.0)(image, torch.Generator().manual_seed(7))
+    got = Photometric(0.4, 0.3, 0.5, 0.1, 0.0, gamma=0.5)(image, torch.Generator().manual_seed(7))
     g = torch.Generator().manual_seed(7)
     factors = [1 + s * (2 * torch.rand(5, generator=g) - 1) for s in (0.4, 0.3, 0.5)] + \
-              [0.1 * (2 * torch.rand(5, generator=g) - 1)]
+              [0.1 * (2 * torch.rand(5, generator=g) - 1), 1.5 ** (2 * torch.rand(5, generator=g) - 1)]
+    assert 1 / 1.5 <= float(factors[4].min()) and float(factors[4].max()) <= 1.5
+    ops = (TF.adjust_brightness, TF.adjust_contrast, TF.adjust_saturation, TF.adjust_hue, TF.adjust_gamma)
     for i in range(5):
         x = image[i].float() / 255
-        for op, f in zip((TF.adjust_brightness, TF.adjust_contrast, TF.adjust_saturation, TF.adjust_hue), factors):
+        for op, f in zip(ops, factors):
             x = op(x, float(f[i]))
         assert torch.allclose(got[i], x, atol=1e-5), i
     assert got.dtype == torch.float32 and 0 <= float(got.min()) and float(got.max()) <= 1
@@ -601,7 +603,7 @@ def test_balance_standing_weighs_each_frame_by_its_cell(frames_data):
 
 
 FINETUNE_OPTIONS = {"speed_loss": ["speed_loss=0.5"], "speed_dropout": ["speed_dropout=0.5"],
-                    "augment": ["augment.name=photometric", "augment.noise=0.02"],
+                    "augment": ["augment.name=photometric", "augment.noise=0.02", "augment.gamma=0.5"],
                     "balance": ["balance=standing"], "balance_near": ["balance=standing_near"],
                     "all": ["speed_loss=0.1", "speed_dropout=0.3", "augment.name=photometric"],
                     "classes_on_image": ["inputs=classes_on_image", "speed_loss=0.1", "balance=standing_near"]}
@@ -631,6 +633,7 @@ def test_each_finetune_option_composes_trains_and_is_recorded(option, frames_dat
     (["mode=finetune", "augment.name=strong"], "augment.name: 'strong' is not one of none, photometric"),
     (["mode=finetune", "augment.hue=0.6"], "augment.hue: must be a number in 0..0.5, not 0.6"),
     (["mode=finetune", "augment.noise=-1"], "augment.noise: must be a number in 0..1, not -1"),
+    (["mode=finetune", "augment.gamma=4"], "augment.gamma: must be a number in 0..3, not 4"),
     (["speed_loss=0.1"], "speed_loss: 0.1 trains only with mode=finetune, not mode=linear "
                          "(a linear probe fits cached features)"),
     (["augment.name=photometric"], "augment.name: photometric trains only with mode=finetune, not mode=linear "
