@@ -165,7 +165,7 @@ def _finetune(scale, mode: str, inputs: str) -> list[str]:
     if mode != "finetune":
         return []
     f = scale.finetune
-    args = [f"speed_loss={f.speed_loss}", f"augment.name={f.augment}", f"balance={f.balance}"]
+    args = [f"speed_loss={f.speed_loss}", *(f"augment.{k}={v}" for k, v in f.augment.items()), f"balance={f.balance}"]
     return [*args, f"speed_dropout={f.speed_dropout}"] if inputs == "joint" else args
 
 

@@ -21,13 +21,22 @@ class ProbeSteps:
 
 
 @dataclass
+class FinetuneAugment:
+    """``scale.finetune.augment``: the arl-probe ``augment`` keys a scale sets; the
+    strengths it leaves out stay conf/probe.yaml's."""
+
+    name: str = one_of(*AUGMENTS)
+    gamma: float = within(0, 3)
+
+
+@dataclass
 class Finetune:
     """``scale.finetune``: arl-probe's measures against the inertia problem for every
     fine-tuning of the scale (conf/probe.yaml says what each does; 0 and none: the paper)."""
 
     speed_loss: float = at_least(0)
     speed_dropout: float = within(0, 1)  # passed to the probes whose heads see the speed (inputs=joint)
-    augment: str = one_of(*AUGMENTS)
+    augment: FinetuneAugment = MISSING
     balance: str = one_of(*BALANCES)
 
 

@@ -24,10 +24,17 @@ labels:               # labelled frames, the same for every table: 2,880 (0.04 h
 probe_steps: {linear: 20000, finetune: 2000}  # fine-tuning trains the whole encoder: 2,000 steps of 120
                       # (3.3 passes over the 1 h labels) are 10-20 min of one core; 4,000 took 39 min each
 probe_batch_size: 120
-finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none, balance: standing_near}  # arl-probe's
-                      # measures against the inertia problem (conf/probe.yaml), for every fine-tuning.
-                      # standing_near (frames weighed so that neither standing nor standing with a light ahead
-                      # says anything of a label) drove BC better in town01 than balance=standing on all three
+finetune:             # arl-probe's measures against the inertia problem (conf/probe.yaml), for every fine-tuning
+  speed_loss: 0.0
+  speed_dropout: 0.0
+  augment: {name: photometric, gamma: 0.5}  # the colour jitter and a tone curve: the heads read town02's darker
+                      # road as a pedestrian (painted town01's grey, their false pedestrian stops fall from 76 to 14 %).
+                      # Over two fine-tuning seeds BC drove town02 32 and 12 % against 0 and 0 % without, town01 60
+                      # and 36 against 68 and 64 %: the new town bought with town01 routes; gamma 1.0 drove 0 and 36 %
+                      # (docs/results/README.md, "Which part of town02's look holds the car")
+  balance: standing_near
+                      # the frames weighed so that neither standing nor standing with a light ahead
+                      # says anything of a label: standing_near drove BC better in town01 than balance=standing on all three
                       # data sets of docs/results/README.md, "Where the red-light label comes on" (52 / 40 / 44
                       # against 32 / 8 / 16 %); the paper's weighting is scale.finetune.balance=label
 routes: 25

@@ -18,7 +18,7 @@ labels:               # the labelled share of the pre-training data; the paper's
   five_hours: 0.5
 probe_steps: {linear: 20000, finetune: 300}
 probe_batch_size: 120
-finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none, balance: label}  # arl-probe's measures against the inertia problem: off, as the paper
+finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: {name: none, gamma: 0.0}, balance: label}  # arl-probe's measures against the inertia problem: off, as the paper
 routes: 10
 max_route_m: 300     # routes cut at about 300 m: a model-driven CPU episode is then about 10 s
 repetitions: 1

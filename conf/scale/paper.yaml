@@ -19,7 +19,7 @@ labels:
   five_hours: 5h
 probe_steps: {linear: 20000, finetune: 100000}
 probe_batch_size: 120
-finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: none, balance: label}  # arl-probe's measures against the inertia problem: off, as the paper
+finetune: {speed_loss: 0.0, speed_dropout: 0.0, augment: {name: none, gamma: 0.0}, balance: label}  # arl-probe's measures against the inertia problem: off, as the paper
 routes: 25
 max_route_m: null    # the whole route
 repetitions: 3

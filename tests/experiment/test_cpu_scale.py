@@ -157,7 +157,9 @@ def test_fine_tunings_take_the_scales_measures_against_inertia_and_linear_probes
     """scale.finetune reaches every fine-tuning (speed dropout only where the heads see the
     speed), and no linear probe, which arl-probe would refuse them for."""
     finetune = OmegaConf.load(Path(conf_dir()) / "scale" / "cpu.yaml").finetune
-    wanted = [f"speed_loss={finetune.speed_loss}", f"augment.name={finetune.augment}", f"balance={finetune.balance}"]
+    wanted = [f"speed_loss={finetune.speed_loss}", f"augment.name={finetune.augment.name}",
+              f"augment.gamma={finetune.augment.gamma}", f"balance={finetune.balance}"]
+    assert finetune.augment.name == "photometric" and finetune.augment.gamma > 0  # docs/results: town02's look
     for recipe, inputs in [("table3_driving", "joint"), ("supp_speed_control", "no_speed")]:
         probes = [x.split() for x in _commands(recipe, tmp_path) if x.startswith("arl-probe")]
         assert probes and all(f"inputs={inputs}" in p and set(wanted) <= set(p) for p in probes)
