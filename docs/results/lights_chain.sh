@@ -18,13 +18,7 @@ ft() {  # name encoder extra...
     data.train=data/cpu_t1_50h_labelled_0.2h data.test=data/cpu_t2_test_1h steps=2000 batch_size=120 \
     trainer=cpu data.num_workers=1 progress=false out_dir=runs/ab/probe_$name "$@" > runs/ab/probe_$name.log 2>&1
 }
-drv() {  # name town weather traffic
-  local out=runs/ab/drive_$1/$2_$3_$4
-  mkdir -p runs/ab/drive_$1
-  [ -f $out/results.json ] && return
-  arl-drive agent=affordances affordances=model model_ckpt=runs/ab/probe_$1 town=$2 weather=$3 traffic=$4 \
-    routes=25 max_route_m=300 repetitions=1 weathers_per_route=one workers=1 out_dir=$out > $out.log 2>&1
-}
+. docs/results/chain_steps.sh
 ft near bc balance=standing_near & ft balance bc balance=standing & wait
 drv near town01 train empty & drv balance town01 train empty & wait
 drv near town02 train empty & drv balance town02 train empty & wait

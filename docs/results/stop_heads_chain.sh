@@ -12,14 +12,8 @@ ft() {  # name encoder labels extra...
     data.train=data/cpu_t1_50h_labelled_$labels data.test=data/cpu_t2_test_1h steps=2000 batch_size=120 \
     trainer=cpu data.num_workers=1 progress=false out_dir=runs/ab/probe_$name "$@" > runs/ab/probe_$name.log 2>&1
 }
-drv() {  # name town traffic
-  local out=runs/ab/drive_$1/$2_train_$3
-  mkdir -p runs/ab/drive_$1
-  [ -f $out/results.json ] && return
-  arl-drive agent=affordances affordances=model model_ckpt=runs/ab/probe_$1 town=$2 weather=train traffic=$3 \
-    routes=25 max_route_m=300 repetitions=1 weathers_per_route=one workers=1 out_dir=$out > $out.log 2>&1
-}
-both() { drv $1 town01 empty & drv $1 town02 empty & wait; }
+. docs/results/chain_steps.sh
+both() { drv $1 town01 train empty & drv $1 town02 train empty & wait; }
 ft nospeed_near bc 0.2h inputs=no_speed balance=standing_near & ft nospeed_label bc 0.2h inputs=no_speed balance=label & wait
 both nospeed_near; both nospeed_label
 ft coi_near bc 0.2h inputs=classes_on_image balance=standing_near & ft coi_label bc 0.2h inputs=classes_on_image balance=label & wait
@@ -28,7 +22,7 @@ ft h1_coi_near bc 1h inputs=classes_on_image balance=standing_near & ft h1_near 
 both h1_coi_near; both h1_near
 ft h1_near_none none 1h balance=standing_near & ft h1_near_photo bc 1h balance=standing_near augment.name=photometric & wait
 both h1_near_none; both h1_near_photo
-drv h1_near town01 regular & drv h1_near town02 regular & wait
+drv h1_near town01 train regular & drv h1_near town02 train regular & wait
 diag() { python tools/drive_diagnosis.py --models runs/ab/probe_$1 --conditions $2 --routes 12 --max-route-m 300 \
   --max-steps 1200 --out runs/ab/diag_$1; }
 diag near "town02/train town01/train"; diag nospeed_near "town02/train town01/train"
