@@ -49,15 +49,21 @@ def test_trainer_ranges_take_what_lightning_means_by_no_limit(tmp_path):
 
 
 @pytest.mark.cli
-@pytest.mark.parametrize("override,message", [
-    ("trainer.max_steps=-5", "error: trainer.max_steps: must be -1 or a whole number >= 1, not -5"),
-    ("callbacks.checkpoint.every_n_train_steps=0",
+@pytest.mark.parametrize("mode,override,message", [
+    ("run", "trainer.max_steps=-5", "error: trainer.max_steps: must be -1 or a whole number >= 1, not -5"),
+    ("multirun", "callbacks.checkpoint.every_n_train_steps=0",
      "error: callbacks.checkpoint.every_n_train_steps: must be a whole number >= 1 or null, not 0"),
 ])
-def test_the_command_line_gets_one_line_and_no_run_folder(frames_data, tmp_path, override, message):
-    proc = run_cli("arl-train", f"data.train={frames_data}", f"out_dir={tmp_path / 'run'}", override, check=False)
+def test_the_command_line_gets_one_line_and_no_run_folder(frames_data, tmp_path, mode, override, message):
+    """Nor the folders above it that the run made (Hydra's sweep folder and its multirun.yaml
+    among them), and none that were there before."""
+    (tmp_path / "runs").mkdir()
+    flags = ["-m"] if mode == "multirun" else []
+    proc = run_cli("arl-train", *flags, f"data.train={frames_data}", f"out_dir={tmp_path / 'runs/train/a/run'}",
+                   override, check=False)
     assert proc.returncode == 2 and proc.stderr.strip() == message
-    assert not (tmp_path / "run").exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["runs"]
+    assert not any((tmp_path / "runs").iterdir())
 
 
 def test_a_constructor_refusing_its_values_is_one_line_naming_the_section(frames_data, tmp_path):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import importlib
 import shutil
@@ -11,6 +10,7 @@ from typing import Any, Callable
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra.core.override_parser.types import OverrideType
 from hydra.experimental.callback import Callback
@@ -54,16 +54,21 @@ if _apply is not None and not getattr(_apply, "arl_appends", False):
 HYDRA_SUBDIR = ".hydra"
 
 
+#: the nearest folder above the run folder that existed before Hydra made it: a run that
+#: a user error stops takes away what it made below (default out_dir: ``runs/STAGE/``)
+_existing: list[Path] = []
+
+
 class RunFolder(Callback):
     """Hydra's run folder without Hydra's tracebacks and partial files: one that cannot
     be made (out_dir given or by default) is one line before anything is written, and
     ``.hydra/`` holds each file whole (a full disk is one line, not a 0-byte config.yaml)."""
 
     def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
-        check_run_folder(config.hydra.run.dir)
+        _existing[:] = [check_run_folder(config.hydra.run.dir)]
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        check_run_folder(config.hydra.sweep.dir)
+        _existing[:] = [check_run_folder(config.hydra.sweep.dir)]
 
     def on_job_start(self, config: DictConfig, **kwargs: Any) -> None:
         task = copy.deepcopy(config)
@@ -87,7 +92,8 @@ class RunFolder(Callback):
 
 def forget_run_folder(run_dir: Path) -> None:
     """A run that a user error stopped before it wrote anything leaves no folder: Hydra's
-    own files in it (``.hydra/``, the job's log) go, and the folder if they were all it held."""
+    own files in it (``.hydra/``, the job's log) go, the folder if they were all it held,
+    and the empty folders above it that the run made."""
     hydra_cfg = HydraConfig.get()
     own = {f"{hydra_cfg.job.name}.log", HYDRA_SUBDIR}
     if not run_dir.is_dir() or not {p.name for p in run_dir.iterdir()} <= own:
@@ -98,9 +104,17 @@ def forget_run_folder(run_dir: Path) -> None:
             shutil.rmtree(path, ignore_errors=True)
         else:
             path.unlink(missing_ok=True)
-    if run_dir.resolve() != Path.cwd().resolve():
-        with contextlib.suppress(OSError):
-            run_dir.rmdir()
+    folder, cwd = run_dir.resolve(), Path.cwd().resolve()
+    stop = _existing[0].resolve() if _existing else folder.parent
+    sweep = Path(hydra_cfg.sweep.dir).resolve() if hydra_cfg.mode == RunMode.MULTIRUN else None
+    while folder != cwd and folder != stop and folder.is_relative_to(stop):
+        if folder == sweep and [p.name for p in folder.iterdir()] == ["multirun.yaml"]:
+            (folder / "multirun.yaml").unlink()  # Hydra's record of the sweep, written before any job
+        try:
+            folder.rmdir()
+        except OSError:  # not empty: another run's, or this one wrote there
+            return
+        folder = folder.parent
 
 
 def stage_main(config_name: str, target: str) -> Callable[[], None]:

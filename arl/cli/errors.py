@@ -42,10 +42,11 @@ def friendly_errors(on_error=None):
         raise SystemExit(2) from None
 
 
-def check_run_folder(folder: str) -> None:
+def check_run_folder(folder: str) -> Path:
     """Stop with one line when the run folder ``folder`` (``out_dir``, as given or by
     default) cannot be created: Hydra makes it before any stage code runs and reports a
-    failure there as a traceback."""
+    failure there as a traceback. Returns the nearest folder that exists already: what
+    Hydra makes below it is the run's, to take away again if a user error stops it."""
     path = Path(folder).expanduser().absolute()
     probe = path
     while not probe.exists() and probe != probe.parent:
@@ -56,3 +57,4 @@ def check_run_folder(folder: str) -> None:
     if not os.access(probe, os.W_OK | os.X_OK):
         print(f"error: out_dir={path}: {probe} is not writable", file=sys.stderr)
         raise SystemExit(2)
+    return probe
