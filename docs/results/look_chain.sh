@@ -1,14 +1,15 @@
 #!/bin/bash
 # The runs of docs/results/README.md, "Which part of town02's look holds the car" (from the
 # repository root, after stop_heads_chain.sh: it diagnoses that chain's 1 h models and
-# fine-tunes the same BC encoder on the same labels). Each step is skipped when its result is there.
+# fine-tunes the same BC and no-pre-training encoders on the same labels). Each step is skipped
+# when its result is there.
 export SDL_VIDEODRIVER=offscreen
 cd "$(dirname "$0")/../.." && mkdir -p runs/ab runs/look
 P=runs/pretrain/cpu_t1_50h_dd7d357e9a
-ft() {  # name seed extra...
-  local name=$1 seed=$2; shift 2
+ft() {  # name seed encoder extra...
+  local name=$1 seed=$2 enc=$3; shift 3
   [ -f runs/ab/probe_$name/probe.json ] && return
-  arl-probe seed=$seed encoder_ckpt=$P/bc/seed0/encoder.pt mode=finetune data.train=data/cpu_t1_50h_labelled_1h \
+  arl-probe seed=$seed encoder_ckpt=$P/$enc/seed0/encoder.pt mode=finetune data.train=data/cpu_t1_50h_labelled_1h \
     data.test=data/cpu_t2_test_1h steps=2000 batch_size=120 trainer=cpu data.num_workers=1 progress=false \
     out_dir=runs/ab/probe_$name balance=standing_near "$@" > runs/ab/probe_$name.log 2>&1
 }
@@ -27,13 +28,24 @@ full() {  # name models look: the benchmark's 25 routes, uncut, for the success 
 M=runs/ab/probe_h1_near
 for part in all road grass lane_marking sidewalk buildings; do look near_$part $M --look town01:$part; done
 full near_road_25 $M town01:road; full near_all_25 $M town01:all
-ft h1_near_gamma 0 augment.name=photometric augment.gamma=0.5 & ft h1_near_gamma1 0 augment.name=photometric augment.gamma=1.0 & wait
+ft h1_near_gamma 0 bc augment.name=photometric augment.gamma=0.5 & ft h1_near_gamma1 0 bc augment.name=photometric augment.gamma=1.0 & wait
 drv h1_near_gamma town02 train empty & drv h1_near_gamma town01 train empty & wait
 drv h1_near_gamma1 town02 train empty & drv h1_near_gamma1 town01 train empty & wait
 drv h1_near_gamma town02 train regular
 A="runs/ab/probe_h1_near_photo runs/ab/probe_h1_near_gamma"
 look augment_none "$A"; look augment_road "$A" --look town01:road
 # a second fine-tuning seed of the default and of photometric + gamma 0.5
-ft h1_near_s1 1 & ft h1_near_gamma_s1 1 augment.name=photometric augment.gamma=0.5 & wait
+ft h1_near_s1 1 bc & ft h1_near_gamma_s1 1 bc augment.name=photometric augment.gamma=0.5 & wait
 drv h1_near_gamma_s1 town02 train empty & drv h1_near_s1 town02 train empty & wait
 drv h1_near_gamma_s1 town01 train empty & drv h1_near_s1 town01 train empty & wait
+# no pre-training, fine-tuned as the cpu scale now does, without the tone curve, and between
+ft h1_none_gamma 0 none augment.name=photometric augment.gamma=0.5
+drv h1_none_gamma town01 train empty; drv h1_none_gamma town02 train empty
+ft h1_none_s1 1 none & ft h1_none_gamma_s1 1 none augment.name=photometric augment.gamma=0.5 & wait
+drv h1_none_s1 town01 train empty & drv h1_none_gamma_s1 town01 train empty & wait
+ft h1_none_gamma25 0 none augment.name=photometric augment.gamma=0.25 & ft h1_none_photo 0 none augment.name=photometric & wait
+drv h1_none_gamma25 town01 train empty & drv h1_none_photo town01 train empty & wait
+G="augment.name=photometric augment.gamma=0.25"
+ft h1_none_gamma25_s1 1 none $G & ft h1_near_gamma25 0 bc $G & wait
+drv h1_none_gamma25_s1 town01 train empty & drv h1_near_gamma25 town02 train empty & wait
+drv h1_near_gamma25 town01 train empty
