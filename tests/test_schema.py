@@ -39,6 +39,8 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
     ("probe", ["mode=deep"], "mode: 'deep' is not one of linear, finetune"),
     ("probe", ["inputs=classes_on_image"], "inputs: classes_on_image needs mode=finetune, not mode=linear "
                                            "(a linear probe's controls are inputs=image and inputs=joint)"),
+    ("probe", ["mode=finetune", "augment.gamma=0.5"], "augment.gamma: 0.5 does nothing with augment.name=none "
+                                                     "(set augment.name=photometric, or leave augment.gamma at 0.0)"),
     ("probe", ["+trainer.max_stepz=3"], "trainer.max_stepz: unknown key; did you mean trainer.max_steps?"),
     ("drive", ["routes=abc"], "routes: must be a whole number, not 'abc'"),
     ("drive", ["max_route_m=-5"], "max_route_m: must be a number > 0 or null, not -5"),
@@ -50,6 +52,9 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
     ("reproduce", ["scale.routes=0"], "scale.routes: must be a whole number in 1..25, not 0"),
     ("reproduce", ["scale.pretrain_steps=-3"], "scale.pretrain_steps: must be a whole number >= 1, not -3"),
     ("reproduce", ["scale.finetune.augment.gamma=5"], "scale.finetune.augment.gamma: must be a number in 0..3, not 5"),
+    ("reproduce", ["scale.finetune.augment.name=none", "scale.finetune.augment.gamma=0.5"],
+     "scale.finetune.augment.gamma: 0.5 does nothing with scale.finetune.augment.name=none (set "
+     "scale.finetune.augment.name=photometric, or leave scale.finetune.augment.gamma at 0.0)"),
     ("reproduce", ["+scale.finetune.augment.hue=0.1"],
      "scale.finetune.augment.hue: unknown key; keys: gamma, name"),
     ("reproduce", ["probe.inputs=[joint,imag]"],

@@ -23,6 +23,7 @@ from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pre
 from arl.experiment.status import report as status_report
 from arl.experiment.summary import Summary
 from arl.schema.experiment import Experiment
+from arl.schema.probe import check_augment
 from arl.schema.typed import typed
 
 log = logging.getLogger("arl.experiment")
@@ -53,6 +54,7 @@ def check_recipe(cfg: DictConfig) -> DictConfig:
     for key, value in where:
         if value is not None and value not in datasets:
             raise ConfigError(f"{key}: '{value}' is not a key of datasets ({', '.join(sorted(datasets))})")
+    check_augment(cfg.scale.finetune.augment, "scale.finetune.augment.")
     for key, size in cfg.scale.labels.items():
         if not _label_size(size):
             raise ConfigError(f"scale.labels.{key}: must be a fraction in (0, 1] or hours as '5h', not {size!r}")

@@ -17,6 +17,7 @@ from arl.nn.encoder import mlp
 from arl.nn.threads import torch_threads
 from arl.probe.labels import labels_of_batch, near_of_batch
 from arl.probe.model import check_inputs, heads_input
+from arl.schema.probe import check_augment
 
 log = logging.getLogger("arl.probe")
 
@@ -144,6 +145,7 @@ def check_finetune_options(cfg) -> None:
     """The measures against the inertia problem act on fine-tuning's batches: a linear
     probe (cached features) would ignore them, and only the joint heads see a speed to drop."""
     check_inputs(cfg.inputs, cfg.mode)
+    check_augment(cfg.augment)
     used = [(key, value) for key, value in (("speed_loss", cfg.speed_loss), ("speed_dropout", cfg.speed_dropout),
                                             ("augment.name", cfg.augment.name), ("balance", cfg.balance))
             if value not in (0, "none", "label")]

@@ -1,10 +1,12 @@
 """arl-probe's config (conf/probe.yaml)."""
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, List, Optional
 
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
 
+from arl.config import ConfigError, conf_dir
 from arl.schema.fields import above, at_least, needed, one_of, within, word_or_count
 from arl.schema.train import Section
 from arl.words import AUGMENTS, BALANCES, INPUTS, ON_ERROR, PROBE_MODES
@@ -32,6 +34,19 @@ class Augment:
     hue: float = within(0, 0.5)
     gamma: float = within(0, 3)
     noise: float = within(0, 1)
+
+
+def check_augment(section, prefix: str = "augment.") -> None:
+    """With ``name: none`` nothing is drawn, so a strength set away from conf/probe.yaml's
+    would train what the default trains under another name (a sweep over ``augment.gamma``
+    with ``augment.name`` left at none runs copies of one fine-tuning)."""
+    if section.name != "none":
+        return
+    defaults = OmegaConf.load(Path(conf_dir()) / "probe.yaml").augment
+    for key, value in section.items():
+        if key != "name" and value != defaults[key]:
+            raise ConfigError(f"{prefix}{key}: {value} does nothing with {prefix}name=none "
+                              f"(set {prefix}name=photometric, or leave {prefix}{key} at {defaults[key]})")
 
 
 @dataclass
