@@ -152,3 +152,11 @@ def test_arl_plugins_check_names_each_broken_plugin_and_its_distribution(tmp_pat
     assert any(line.startswith("BROKEN arl.sensors blind: sensor 'blind' from distribution 'broken-sensors': ")
                and "declares no 'shape'" in line for line in lines), lines
     assert lines[-1] == "broken plugins: 3"
+
+
+def test_a_command_starts_without_torch():
+    """The commands' error handling and arl-experiment (whose status=true reads a folder and
+    trains nothing) import no torch: an answer in a second, not after torch's few seconds."""
+    code = "import sys, arl.cli.errors, arl.cli.experiment; print('torch' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split() \
+        == ["False"]

@@ -14,7 +14,7 @@ driven once and copied to every weather that asks for it (the copies' ``wall_s``
 ``batch`` cars of a camera agent drive in lockstep in each worker, each slot with its own
 env and per-episode agent state, the model run once per frame on all of their pictures
 (arl.drive.agent.answer_all): a slot whose episode ends takes the next of its worker's
-queue. The forward pass gives each frame the bits it gets alone (arl.drive.agent.BatchOfOnes),
+queue. The forward pass gives each frame the bits it gets alone (arl.drive.batch.BatchOfOnes),
 so the episodes are those of ``batch=1``, frame for frame; only ``wall_s`` and ``cpu_s``
 differ, an episode charged its share of each forward pass its frame was in.
 """

@@ -8,7 +8,8 @@ import copy
 import numpy as np
 import torch
 
-from arl.drive.agent import BatchOfOnes, LastAnswer, require_finite
+from arl.drive.agent import LastAnswer, require_finite
+from arl.drive.batch import BatchOfOnes
 from arl.sim.sensor import CENTRAL
 from arl.words import ACTION_KEYS
 
@@ -42,7 +43,7 @@ class PolicyAgent:
 
     @torch.no_grad()
     def answers(self, observations: list[dict]) -> list[np.ndarray]:
-        """The action of each frame, from one forward pass (arl.drive.agent.BatchOfOnes)."""
+        """The action of each frame, from one forward pass (arl.drive.batch.BatchOfOnes)."""
         obj = self.objective
         device = next(obj.parameters()).device
         image = torch.from_numpy(np.stack([o[CENTRAL] for o in observations])).permute(0, 3, 1, 2).to(device)

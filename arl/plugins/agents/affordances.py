@@ -8,7 +8,8 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from arl.config import ConfigError, accepted_parameters, check_keys, check_types, conf_dir
-from arl.drive.agent import BatchOfOnes, LastAnswer, require_finite
+from arl.drive.agent import LastAnswer, require_finite
+from arl.drive.batch import BatchOfOnes
 from arl.drive.controller import NEEDED, AffordanceController
 from arl.probe.model import AffordanceModel
 from arl.sim.sensor import CENTRAL
@@ -74,7 +75,7 @@ class AffordanceAgent:
         return self.answers([obs])[0]
 
     def answers(self, observations: list[dict]) -> list[dict]:
-        """The affordances of each frame, from one forward pass (arl.drive.agent.BatchOfOnes)."""
+        """The affordances of each frame, from one forward pass (arl.drive.batch.BatchOfOnes)."""
         with BatchOfOnes():
             out = self.model.predict(np.stack([o[CENTRAL] for o in observations]),
                                      np.array([np.asarray(o["speed"], np.float32).reshape(-1)[0]
