@@ -9,7 +9,9 @@ lockstep (arl.drive.benchmark) against one at a time, and against the simulator 
 the same routes (the central camera rendered, the ground-truth controller, no model: what
 no batching can beat), alternated in one run; and the wall time of the whole ground-truth
 benchmark (2 towns x 3 traffic levels x 25 routes x 2 weather sets = 300 episodes), which
-renders nothing and runs in ``workers`` processes.
+renders nothing and runs in ``workers`` processes. ``--against REF`` instead times the
+batched and one-at-a-time figures against the one-at-a-time figure of the code at a git
+commit, alternated in one run.
 """
 
 from __future__ import annotations
@@ -125,12 +127,8 @@ def batched_figures(encoder: str, batch: int, repeats: int, routes: int = 8, max
     import tempfile
     from dataclasses import asdict, replace
 
-    from arl.drive.benchmark import Condition
-
     with tempfile.TemporaryDirectory() as tmp:
-        driving_affordance_model(encoder).save(Path(tmp))
-        condition = Condition(agent=affordance_agent("model", tmp), town="town01", traffic="regular",
-                              routes=list(range(routes)), weathers_per_route="one", max_steps=max_steps)
+        condition = lockstep_condition(encoder, tmp, routes, max_steps)
         simulator = replace(condition, agent=affordance_agent())
         rates: dict[str, list[float]] = {"batched": [], "one_at_a_time": [], "simulator": []}
         same = True
@@ -191,8 +189,95 @@ def full_benchmark_s(workers: int = 2, routes: int = 25) -> dict:
             "cpu_s": sum(e.cpu_s for e in flat), "cpu_s_per_worker": sum(e.cpu_s for e in flat) / workers}
 
 
+FIGURE = {
+    "one_at_a_time": "from arl.bench.drive import model_frames_per_s as f; print(f({encoder!r}, {frames}))",
+    "batched": "from arl.bench.drive import batched_lockstep_frames_per_s as f; "
+               "print(f({encoder!r}, {batch}, {routes}, {max_steps}))",
+}
+
+
+def batched_lockstep_frames_per_s(encoder: str, batch: int, routes: int = 8, max_steps: int = 100) -> float:
+    """``batched_figures``' lockstep figure alone (what ``against_figures`` times in this code)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        return lockstep_frames_per_s(lockstep_condition(encoder, tmp, routes, max_steps), batch)[0]
+
+
+def lockstep_condition(encoder: str, folder: str, routes: int, max_steps: int):
+    """Town01's regular traffic on the first ``routes`` routes, driven by the driving
+    affordance model on ``encoder``, saved into ``folder``."""
+    from arl.drive.benchmark import Condition
+
+    driving_affordance_model(encoder).save(Path(folder))
+    return Condition(agent=affordance_agent("model", folder), town="town01", traffic="regular",
+                     routes=list(range(routes)), weathers_per_route="one", max_steps=max_steps)
+
+
+def _figure_in(root: Path, what: str, **kw) -> float:
+    """One figure timed in a fresh interpreter on the code under ``root``, so that both arms
+    of ``against_figures`` start alike."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(root), "SDL_VIDEODRIVER": "offscreen"}
+    out = subprocess.run([sys.executable, "-c", FIGURE[what].format(**kw)], env=env, cwd=root, capture_output=True,
+                         text=True)
+    if out.returncode != 0:
+        tail = (out.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise RuntimeError(f"{what} at {root}: {tail}")
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def against_figures(ref: str, encoder: str, batch: int, repeats: int, frames: int = 200, routes: int = 8,
+                    max_steps: int = 100) -> dict:
+    """This code's batched lockstep and one-at-a-time frames/s against the one-at-a-time
+    frames/s of the code at git ``ref`` (say, the commit an issue's "today" names),
+    alternated in one run: a goal such as "3x today's frames/s" is a ratio to code that is
+    no longer here. ``ref`` is checked out in a temporary git worktree of this checkout."""
+    import subprocess
+    import tempfile
+
+    from arl.config import ConfigError
+
+    here = Path(__file__).resolve().parents[2]
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "ref"
+        made = subprocess.run(["git", "-C", str(here), "worktree", "add", "--detach", "-f", str(tree), ref],
+                              capture_output=True, text=True)
+        if made.returncode != 0:
+            tail = (made.stderr.strip().splitlines() or ["(no output)"])[-1]
+            raise ConfigError(f"--against {ref}: no git commit to check out in {here} ({tail})")
+        try:
+            rates: dict[str, list[float]] = {"ref": [], "one_at_a_time": [], "lockstep_of_one": [], "batched": []}
+            for _ in range(repeats):  # alternated, so that a drift of the host's speed falls on all four
+                rates["ref"].append(_figure_in(tree, "one_at_a_time", encoder=encoder, frames=frames))
+                rates["one_at_a_time"].append(_figure_in(here, "one_at_a_time", encoder=encoder, frames=frames))
+                for key, size in (("lockstep_of_one", 1), ("batched", batch)):
+                    rates[key].append(_figure_in(here, "batched", encoder=encoder, batch=size, routes=routes,
+                                                 max_steps=max_steps))
+        finally:
+            subprocess.run(["git", "-C", str(here), "worktree", "remove", "--force", str(tree)], capture_output=True)
+    med = {k: statistics.median(v) for k, v in rates.items()}
+    # speedup: the batched lockstep's episodes against the ref's one car on its own route;
+    # by_parts: the same model-driven car now against then, times batching's gain on the
+    # lockstep's own episodes (the two workloads differ in route and heads, not in encoder)
+    return {"name": "drive_against", "ref": ref, "encoder": encoder, "batch": batch,
+            "ref_frames_per_s": med["ref"], "one_at_a_time_frames_per_s": med["one_at_a_time"],
+            "lockstep_of_one_frames_per_s": med["lockstep_of_one"], "frames_per_s": med["batched"],
+            "speedup": med["batched"] / med["ref"], "one_at_a_time_speedup": med["one_at_a_time"] / med["ref"],
+            "batching_speedup": med["batched"] / med["lockstep_of_one"],
+            "by_parts": med["one_at_a_time"] / med["ref"] * med["batched"] / med["lockstep_of_one"],
+            "repeats": repeats}
+
+
 def run(encoders=("tiny", "resnet34"), frames: int = 200, repeats: int = 3, workers: int = 2, full: bool = True,
-        batch: int = 8, routes: int = 8, max_steps: int = 100):
+        batch: int = 8, routes: int = 8, max_steps: int = 100, against: str | None = None):
+    if against:
+        for encoder in encoders:
+            yield against_figures(against, encoder, batch, repeats, frames, routes, max_steps)
+        return
     for encoder in encoders:
         yield batched_figures(encoder, batch, repeats, routes, max_steps)
         rates = [model_frames_per_s(encoder, frames, seed=r) for r in range(repeats)]

@@ -85,7 +85,8 @@ COMMANDS = {
     "collect": (_simple("collect", repeats="repeats"), "arl-collect frames/s with 1 and 2 workers, bytes per frame"),
     "probe": (_simple("probe", repeats="repeats"), "a linear probe on 36,000 cached features; feature extraction"),
     "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(
-        encoders=tuple(args.encoders or ["tiny", "resnet34"]), repeats=args.repeats, full=not args.quick),
+        encoders=tuple(args.encoders or ["tiny", "resnet34"]), repeats=args.repeats, full=not args.quick,
+        against=args.against),
               "model-driven frames/s; the ground-truth benchmark's time"),
     "pipeline": (_pipeline, "every stage at a scale's settings on small data (a smoke run), each stage timed"),
 }
@@ -98,6 +99,8 @@ def add_parser(sub) -> None:
     bench.add_argument("--repeats", type=int, default=5, help="repeats, or timed windows, to take the median of")
     bench.add_argument("--data", help="loader, train: a dataset folder (loader default: synthetic shards)")
     bench.add_argument("--quick", action="store_true", help="drive: skip the full 300-episode benchmark")
+    bench.add_argument("--against", metavar="REF", help="drive: only this code's batched and one-at-a-time frames/s "
+                                                        "against the one-at-a-time frames/s at git REF, alternated")
     bench.add_argument("--encoders", nargs="+", help="train, drive: encoders (default tiny resnet34; train with --data "
                                                       "resnet34; peak: tiny_grid resnet34); pipeline: the encoder "
                                                       "instead of the scale's")
