@@ -83,7 +83,8 @@ COMMANDS = {
     "render": (_simple("render", repeats="repeats"), "three cameras against stock highway-env intersection-v0's "
                                                      "grayscale image (interleaved); ms per sensor"),
     "collect": (_simple("collect", repeats="repeats"), "arl-collect frames/s with 1 and 2 workers, bytes per frame"),
-    "probe": (_simple("probe", repeats="repeats"), "a linear probe on 36,000 cached features; feature extraction"),
+    "probe": (_simple("probe", repeats="repeats"), "a linear probe on 36,000 cached features; feature extraction; "
+                                                   "the fine-tuning jitter, hue compiled and not"),
     "drive": (lambda args: __import__("arl.bench.drive", fromlist=["run"]).run(
         encoders=tuple(args.encoders or ["tiny", "resnet34"]), repeats=args.repeats, full=not args.quick,
         against=args.against),

@@ -20,8 +20,8 @@ several. The draws come from the caller's generator, so a seed gives the same ba
 
 torchvision's functional ops take one factor per call: brightness, contrast and
 saturation are their formulas (``adjust_*`` of torchvision.transforms.v2.functional,
-tested against them) with a factor per image, in one pass over the batch; the hue goes
-through ``adjust_hue`` image by image (about 1 ms for an 88x200 image on one core).
+tested against them) with a factor per image, in one pass over the batch; the hue is
+``adjust_hue``'s arithmetic compiled over the batch (arl.probe.hue), the same to the bit.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from __future__ import annotations
 import torch
 from torchvision.transforms.v2 import functional as TF
 
+from arl.probe.hue import shift_hue
 from arl.words import AUGMENTS  # noqa: F401  (re-exported)
 
 
@@ -59,7 +60,7 @@ class Photometric:
         x = blend(x, TF.rgb_to_grayscale(x), uniform_factors(n, self.saturation, generator, dev))
         if self.hue > 0:
             shifts = self.hue * (2 * torch.rand(n, generator=generator, device=dev) - 1)
-            x = torch.stack([TF.adjust_hue(img, float(h)) for img, h in zip(x, shifts.tolist())])
+            x = shift_hue(x, shifts)
         if self.gamma > 0:
             span = torch.log1p(torch.tensor(self.gamma))
             gammas = torch.exp(span * (2 * torch.rand(n, generator=generator, device=dev) - 1)).view(-1, 1, 1, 1)

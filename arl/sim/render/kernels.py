@@ -24,6 +24,8 @@ from importlib.util import find_spec
 
 import numpy as np
 
+from arl.compiled import compiled
+
 # numba is imported, and the kernels compiled (or loaded from numba's cache), on the
 # first render that uses them: importing the renderer stays as cheap as without it
 AVAILABLE = find_spec("numba") is not None and os.environ.get("ARL_RENDER_NUMBA", "1") != "0"
@@ -46,21 +48,6 @@ def ready() -> bool:
             AVAILABLE = False
         _imported = True
     return AVAILABLE
-
-
-def _compiled(fn):
-    """``fn`` compiled by numba on its first call (cached on disk by numba)."""
-    jitted = None
-
-    def call(*args):
-        nonlocal jitted
-        if jitted is None:
-            import numba
-
-            jitted = numba.njit(cache=True, nogil=True)(fn)
-        return jitted(*args)
-    call.__name__, call.__doc__, call.py_func = fn.__name__, fn.__doc__, fn
-    return call
 
 
 def _cast(seen, c0, c1, bx, by, cos_yaw, sin_yaw, bhl, bhw, bzb, bzt, ox0, oy0, cz,
@@ -302,9 +289,9 @@ def _compose(out, vbuf, warp, empty, low_mask,
         out[3 * i + 2] = (v >> 16) & 0xFF
 
 
-cast = _compiled(_cast)
-pair_geometry = _compiled(_pair_geometry)
-pair_colours = _compiled(_pair_colours)
-box_slots = _compiled(_box_slots)
-compose = _compiled(_compose)
-to_ego = _compiled(_to_ego)
+cast = compiled(_cast)
+pair_geometry = compiled(_pair_geometry)
+pair_colours = compiled(_pair_colours)
+box_slots = compiled(_box_slots)
+compose = compiled(_compose)
+to_ego = compiled(_to_ego)
