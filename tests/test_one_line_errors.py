@@ -147,3 +147,23 @@ def test_a_malicious_encoder_is_refused_in_one_line(tmp_path, monkeypatch):
     assert "\n" not in message and "posix.system" in message
     assert message.startswith(f"{tmp_path / 'encoder.pt'}: not a weights file that torch.load(weights_only=True) reads")
     assert not (tmp_path / "PWNED").exists()
+
+
+@pytest.mark.parametrize("module,args,line", [
+    ("train", ["data.train=DATA", "data.batch_size=-1"], "data.batch_size: must be a whole number >= 1, not -1"),
+    ("probe", ["steps=0"], "encoder_ckpt: is not set"),
+    ("drive", ["routes=abc"], "routes: must be a whole number, not 'abc'"),
+    ("collect", ["jpeg_quality=high"], "jpeg_quality: must be a whole number in 1..100, not 'high'"),
+    ("report", ["runs=RUNS", "kind=table"], "kind: 'table' is not one of auto, probe, drive, loss"),
+    ("experiment", ["scale.routes=0"], "scale.routes: must be a whole number in 1..25, not 0"),
+])
+def test_a_bad_value_is_refused_before_torch_loads(tmp_path, module, args, line):
+    """Each stage checks its schema before it imports its run module: the line in about a
+    second, not after torch's and Lightning's imports."""
+    import subprocess
+
+    code = (f"import atexit, sys; sys.argv = ['arl-{module}', *{args!r}, 'hydra.run.dir={tmp_path}/run']; "
+            "atexit.register(lambda: print('torch loaded:', 'torch' in sys.modules, file=sys.stderr)); "
+            f"from arl.cli.{module} import main; main()")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode != 0 and line in done.stderr and "torch loaded: False" in done.stderr, done.stderr

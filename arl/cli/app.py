@@ -117,17 +117,27 @@ def forget_run_folder(run_dir: Path) -> None:
         folder = folder.parent
 
 
-def stage_main(config_name: str, target: str) -> Callable[[], None]:
-    """``main()`` of a stage: compose ``conf/<config_name>.yaml`` with the command line and
-    call ``target`` ('module:function', imported only then) with the config and the run
-    folder; user errors end in one line."""
+def _attribute(path: str):
+    module, name = path.split(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def stage_main(config_name: str, target: str, schema: str) -> Callable[[], None]:
+    """``main()`` of a stage: compose ``conf/<config_name>.yaml`` with the command line,
+    check it against ``schema`` ('module:Dataclass' of arl.schema, which imports no torch)
+    and call ``target`` ('module:function', imported only then) with the config and the
+    run folder; user errors end in one line. A mistyped key or a bad value is so refused
+    in about a second, before torch and Lightning load (the target checks again, with
+    what only the plugins and Lightning know)."""
 
     @hydra.main(version_base="1.3", config_path=conf_dir(), config_name=config_name)
     def _app(cfg: DictConfig) -> None:
+        from arl.schema.typed import typed
+
         quiet()
-        module, function = target.split(":")
         run_dir = Path(HydraConfig.get().runtime.output_dir)
         with friendly_errors(on_error=lambda: forget_run_folder(run_dir)):
-            getattr(importlib.import_module(module), function)(cfg, run_dir)
+            typed(cfg, _attribute(schema))
+            _attribute(target)(cfg, run_dir)
 
     return _app

@@ -17,7 +17,7 @@ from arl.cli.errors import friendly_errors
 from arl.config import ConfigError, conf_dir
 from arl.experiment.run import run
 
-_app = stage_main("reproduce", "arl.experiment.run:run")
+_app = stage_main("reproduce", "arl.experiment.run:run", "arl.schema.experiment:Experiment")
 
 
 def _status(argv: list[str]) -> None:
