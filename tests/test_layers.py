@@ -20,7 +20,7 @@ ARL = Path(__file__).resolve().parent.parent / "arl"
 #: bottom first: a package may import only its own and those of the layers below it
 LAYERS = (
     ("words",),  # the shared vocabulary: commands, action keys, weathers, traffic, ...
-    ("atomic", "progress", "registry"),  # files written whole, progress bars, the plugin registries
+    ("atomic", "compiled", "progress", "registry"),  # files written whole, numba kernels, progress bars, registries
     ("config",),  # config folders, building plugins strictly, type hints as config values
     ("schema",),  # the stage schemas, checked without torch
     ("sim",),  # ARL-Town
