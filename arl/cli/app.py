@@ -20,6 +20,7 @@ from arl.atomic import WriteError, holder, write_bytes
 from arl.cli.errors import check_run_folder, friendly_errors
 from arl.cli.quiet import quiet
 from arl.config import conf_dir
+from arl.schema.typed import typed
 
 _ABSENT = object()
 
@@ -132,8 +133,6 @@ def stage_main(config_name: str, target: str, schema: str) -> Callable[[], None]
 
     @hydra.main(version_base="1.3", config_path=conf_dir(), config_name=config_name)
     def _app(cfg: DictConfig) -> None:
-        from arl.schema.typed import typed
-
         quiet()
         run_dir = Path(HydraConfig.get().runtime.output_dir)
         with friendly_errors(on_error=lambda: forget_run_folder(run_dir)):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+from torchvision.transforms.v2 import functional as TF
 
 from arl.compiled import compiled, numba_imports
 
@@ -27,8 +28,6 @@ def shift_hue(image: torch.Tensor, shifts: torch.Tensor) -> torch.Tensor:
         out = torch.empty_like(image)
         _shift(image.detach().numpy(), shifts.to(torch.float32).numpy(), out.numpy())
         return out
-    from torchvision.transforms.v2 import functional as TF
-
     return torch.stack([TF.adjust_hue(img, float(h)) for img, h in zip(image, shifts.tolist())])
 
 
