@@ -30,7 +30,8 @@ finetune:             # arl-probe's measures against the inertia problem (conf/p
   augment: {name: photometric, gamma: 0.5}  # the colour jitter and a tone curve: the heads read town02's darker
                       # road as a pedestrian (painted town01's grey, their false pedestrian stops fall from 76 to 14 %).
                       # Over two fine-tuning seeds BC drove town02 32 and 12 % against 0 and 0 % without, town01 60
-                      # and 36 against 68 and 64 %: the new town bought with town01 routes; gamma 1.0 drove 0 and 36 %
+                      # and 36 against 68 and 64 %: the new town bought with town01 routes; gamma 1.0 drove 0 and 36 %;
+                      # the jitter alone 8 and 8 % (no pre-training: 32 and 20 % of town01, with gamma 0 and 12 %)
                       # (docs/results/README.md, "Which part of town02's look holds the car")
   balance: standing_near
                       # the frames weighed so that neither standing nor standing with a light ahead

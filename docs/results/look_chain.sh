@@ -49,3 +49,7 @@ G="augment.name=photometric augment.gamma=0.25"
 ft h1_none_gamma25_s1 1 none $G & ft h1_near_gamma25 0 bc $G & wait
 drv h1_none_gamma25_s1 town01 train empty & drv h1_near_gamma25 town02 train empty & wait
 drv h1_near_gamma25 town01 train empty
+# the photometric jitter without the tone curve, a second fine-tuning seed of BC and of no pre-training
+ft h1_near_photo_s1 1 bc augment.name=photometric & ft h1_none_photo_s1 1 none augment.name=photometric & wait
+drv h1_near_photo_s1 town02 train empty & drv h1_none_photo_s1 town01 train empty & wait
+drv h1_near_photo_s1 town01 train empty
