@@ -30,6 +30,8 @@ lr: 2.0e-4
 lr_milestones: [75000]
 lr_gamma: 0.5
 freeze_bn: false        # finetune: keep the encoder's batch-norm statistics as they came
+resume: auto            # finetune: auto resumes a run cut short from out_dir's checkpoints/last.ckpt, to the bit;
+                        # never: refuse a folder that holds one
 # against the inertia problem (a fine-tuned head that reads the car's speed, not the picture,
 # stops when standing and never starts); finetune only, all off by default (the paper):
 speed_loss: 0.0         # weight of CILRS's image-only speed branch (image features -> speed, L1 in m/s)

@@ -5,7 +5,7 @@ Each stage is run as the stage's own command (``arl-collect``, ``arl data subset
 Hydra launcher (``launcher=submitit_slurm``) sends the training and probing sweeps to
 a cluster unchanged, and so that what ran can be rerun by hand from the log. A stage
 whose outputs exist is not redone: rerunning the command after an interruption picks
-up where it stopped (arl-train itself resumes a half-trained encoder). The stages are
+up where it stopped (arl-train resumes a half-trained encoder, arl-probe a half-done fine-tuning). The stages are
 planned first (``queue``), so that a run shows its count and time left, and
 ``status=true`` what is done and left, without running anything.
 """

@@ -186,12 +186,25 @@ class FineTuner(L.LightningModule):
         self.speed_loss, self.speed_dropout, self.augment, self.seed = speed_loss, speed_dropout, augment, seed
         self.speed_head = speed_branch(model.encoder.image_dim) if speed_loss > 0 else None
         self._generator: torch.Generator | None = None
+        self._resumed_state: torch.Tensor | None = None
 
     def generator(self) -> torch.Generator:
-        """The draws of dropout and augmentation, on the batches' device; each rank its own."""
+        """The draws of dropout and augmentation, on the batches' device; each rank its own
+        (a resumed run's from where the checkpoint left them)."""
         if self._generator is None or self._generator.device != self.device:
             self._generator = torch.Generator(device=self.device).manual_seed(self.seed + self.global_rank)
+            if self._resumed_state is not None:
+                self._generator.set_state(self._resumed_state)
+                self._resumed_state = None
         return self._generator
+
+    def on_save_checkpoint(self, checkpoint: dict) -> None:
+        # the loader's state (arl.data.datamodule) holds the stream and the global RNGs;
+        # the jitter's and the speed dropout's draws are this generator's
+        checkpoint["finetune_generator"] = self.generator().get_state()
+
+    def on_load_checkpoint(self, checkpoint: dict) -> None:
+        self._generator, self._resumed_state = None, checkpoint.get("finetune_generator")
 
     def on_train_epoch_start(self):
         if self.freeze_bn:

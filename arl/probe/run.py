@@ -33,7 +33,8 @@ from arl.registry import registry
 from arl.report.table import metric_values
 from arl.schema.probe import Probe
 from arl.schema.typed import typed
-from arl.train.trainer import build_trainer, check_trainer_config
+from arl.train.checkpoints import last_checkpoint
+from arl.train.trainer import build_trainer, check_trainer_config, resume_checkpoint
 
 log = logging.getLogger("arl.probe")
 
@@ -117,6 +118,8 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
     cfg = check_config(cfg)
     for key in ("train", "test"):  # a folder that is no dataset: its one line, before anything is written
         read_manifest(cfg.data[key])
+    # a fine-tuning cut short resumes (resume=never refuses the folder), judged before config.yaml is written
+    ckpt = resume_checkpoint(cfg, run_dir) if cfg.mode == "finetune" else None
     inputs = cfg.inputs
     affordances = affordances_by_name(cfg.affordances)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -150,7 +153,12 @@ def run(cfg: DictConfig, run_dir: Path) -> dict:
         dm = ShardDataModule(data.train, batch_size=cfg.batch_size, num_workers=data.num_workers,
                              shuffle_buffer=data.shuffle_buffer, on_error=data.on_error, seed=cfg.seed)
         trainer = build_trainer(cfg, run_dir, max_steps=cfg.steps)
-        trainer.fit(tuner, datamodule=dm, weights_only=True)
+        if ckpt:
+            log.info("resuming from %s", ckpt)
+        trainer.fit(tuner, datamodule=dm, ckpt_path=ckpt, weights_only=True)
+        # the end state, not the last periodic save: a rerun of the same command resumes
+        # at the last step and only evaluates
+        trainer.save_checkpoint(last_checkpoint(run_dir), weights_only=False)
         test_dm = ShardDataModule(data.test, batch_size=cfg.batch_size, num_workers=0, shuffle_buffer=0)
         stream = test_dm.stream(data.test, shuffle=False, drop_last=False)
         outputs, labels, keys = predict_stream(model, torch.utils.data.DataLoader(stream, batch_size=None),

@@ -65,6 +65,7 @@ class Probe:
     lr_milestones: List[int] = MISSING
     lr_gamma: float = within(0, 1)
     freeze_bn: bool = MISSING
+    resume: str = one_of("auto", "never")
     speed_loss: float = at_least(0)
     speed_dropout: float = within(0, 1)
     balance: str = one_of(*BALANCES)
