@@ -8,18 +8,21 @@ import warnings
 from importlib.util import find_spec
 
 
-@functools.cache
-def numba_imports() -> bool:
-    """Whether numba is installed and imports (one too old for this numpy, say, does not:
-    then a warning, once, and the callers take their torch or numpy path)."""
-    if find_spec("numba") is None:
-        return False
+def try_numba() -> bool:
+    """Whether an installed numba imports (one too old for this numpy, say, does not: then
+    a warning, and the callers take their torch or numpy path)."""
     try:
         import numba  # noqa: F401
     except Exception as exc:  # noqa: BLE001 - any failure to import means no kernels
         warnings.warn(f"numba does not import ({exc}); arl runs its kernels' torch and numpy paths", stacklevel=2)
         return False
     return True
+
+
+@functools.cache
+def numba_imports() -> bool:
+    """Whether numba is installed and imports, asked once per process."""
+    return find_spec("numba") is not None and try_numba()
 
 
 def compiled(fn):

@@ -19,12 +19,11 @@ or with ``ARL_RENDER_NUMBA=0``, :data:`AVAILABLE` is False and the numpy path ru
 from __future__ import annotations
 
 import os
-import warnings
 from importlib.util import find_spec
 
 import numpy as np
 
-from arl.compiled import compiled
+from arl.compiled import compiled, try_numba
 
 # numba is imported, and the kernels compiled (or loaded from numba's cache), on the
 # first render that uses them: importing the renderer stays as cheap as without it
@@ -41,12 +40,7 @@ def ready() -> bool:
     for this numpy, turns the kernels off with a warning: the numpy path draws the same)."""
     global AVAILABLE, _imported
     if AVAILABLE and not _imported:
-        try:
-            import numba  # noqa: F401
-        except Exception as exc:  # noqa: BLE001 - any failure to import means no kernels
-            warnings.warn(f"arl.sim.render: numba does not import ({exc}); rendering with numpy", stacklevel=2)
-            AVAILABLE = False
-        _imported = True
+        AVAILABLE, _imported = try_numba(), True
     return AVAILABLE
 
 
