@@ -5,6 +5,11 @@ and gather codes, one fancy index into the weather's table gives ground and sky;
 (2) boxes within range are cast into the cylinder z-buffer and warped into the image;
 (3) a precomputed rain overlay is blended in. Ground never occludes a box (everything
 stands on the flat ground, the camera is above it), so no ground depth is needed.
+
+Before the rain, a frame is a function of the weather, the ego's pose and the boxes in
+range alone, so the camera keeps its last picture under that key: a car standing with
+nothing moving in range (most of a driving table's frames are cars standing in the
+empty town) gets it again, the same bytes, without steps (1) and (2).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ class CameraView:
         self._sky_idx = elevation_bins(self.rig.elevation) * N_CODES + SKY_CODE
         self._ground_base = distance_bins(self.rig.ground_dist) * N_CODES
         self._looks: dict[str, tuple] = {}
+        self._still: tuple[tuple, np.ndarray] | None = None  # (key, picture before the rain): module docstring
         # Without roll the ground rays are the rows below the horizon: one run of pixels
         # at the end, which the compiled pass relies on (None: not so, numpy path only).
         gp = self.rig.ground_pix
@@ -47,7 +53,7 @@ class CameraView:
 
     def setup(self, static: StaticScene) -> None:
         self.town = prepare(static)
-        self._looks = {}  # tables depend on the town's palette
+        self._looks, self._still = {}, None  # tables depend on the town's palette
 
     def _look(self, weather: str):
         if weather not in self._looks:
@@ -64,31 +70,36 @@ class CameraView:
     def render(self, frame: FrameState, weather: str) -> np.ndarray:
         if self.town is None:
             raise RuntimeError("call setup(static) before render()")
-        if self._ground_start is not None and kernels.ready():
-            return self._render_compiled(frame, weather)
         w, table, streaks = self._look(weather)
+        b = self.boxes(frame)
+        compiled = self._ground_start is not None and kernels.ready()
+        key = (compiled, weather, np.asarray(frame.ego).tobytes(), b.m.tobytes())
+        if self._still is None or self._still[0] != key:
+            draw = self._draw_compiled if compiled else self._draw
+            self._still = (key, draw(frame, w, table, b))
+        out = self._still[1].copy()
+        if streaks:
+            rain.apply_rgb(out, streaks[rain.pick(frame.time_s, self.rain_seed)])
+        return out.reshape(self.shape)
+
+    def _draw(self, frame: FrameState, w, table: np.ndarray, b: Boxes) -> np.ndarray:
+        """The flat RGB picture before the rain, in numpy."""
         rig = self.rig
         idx = self._sky_idx.copy()
         codes = self.town.ground.lookup(frame.ego, rig.ground_x, rig.ground_y)
         idx[rig.ground_pix] = self._ground_base + codes
         img = table[idx]  # packed RGBA: a 1-D gather is several times faster than [N, 3]
-
-        b = self.boxes(frame)
         vbuf, pairs = cast(rig, b)
         keys = vbuf[rig.warp]
         pix = np.nonzero(keys != EMPTY)[0]
         if pix.size:
             img[pix] = shade(rig, pix, pair_of(keys[pix]), pairs, b, w, self.town.palette,
                              float(frame.ego[2]))
-        if streaks:
-            rain.apply(img, streaks[rain.pick(frame.time_s, self.rain_seed)])
-        return unpack(img).reshape(self.shape)
+        return unpack(img).reshape(-1)
 
-    def _render_compiled(self, frame: FrameState, weather: str) -> np.ndarray:
-        """The same pixels as the numpy path of :meth:`render`, by kernels.compose."""
-        w, table, streaks = self._look(weather)
+    def _draw_compiled(self, frame: FrameState, w, table: np.ndarray, b: Boxes) -> np.ndarray:
+        """The same pixels as :meth:`_draw`, by kernels.compose."""
         rig, ground = self.rig, self.town.ground
-        b = self.boxes(frame)
         vbuf, pairs = cast(rig, b)
         look = (pair_look(rig, pairs, b, w, self.town.palette, float(frame.ego[2])) if len(pairs.box)
                 else _empty_look())
@@ -100,9 +111,7 @@ class CameraView:
                         ground.codes, self._ground_base, self._sky_idx, table,
                         rig.slope, look.a, look.c0, look.zb, look.zt, look.near, look.scale, look.low,
                         look.strip, STRIPS, LEVELS, look.packed, look.n)
-        if streaks:
-            rain.apply_rgb(out, streaks[rain.pick(frame.time_s, self.rain_seed)])
-        return out.reshape(self.shape)
+        return out
 
 
 def _empty_look() -> PairLook:

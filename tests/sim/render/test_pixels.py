@@ -121,3 +121,31 @@ def test_a_numba_that_does_not_import_leaves_the_numpy_path(monkeypatch):
     cam = build_sensor("central")[0]
     cam.setup(static)
     assert cam.render(frames[0], "clear_noon").shape == (88, 200, 3)
+
+
+
+@pytest.mark.parametrize("weather", ["clear_noon", "hard_rain_noon"])
+def test_a_standing_camera_keeps_its_picture_to_the_byte(weather, path, monkeypatch):
+    """The ego stands while a car drives off beyond the camera's range and the lights
+    change: the kept picture (arl.sim.render.view) is what a camera drawing every frame
+    afresh gives, rain streaks included, and it is drawn again only when something in
+    range changed (the car in range, leaving, the lights)."""
+    static, frames = _fixture_frames("town01")
+    base = frames[0]  # the ego at x = -60
+    standing = []
+    for i, x in enumerate((-40.0, -40.0, 100.0, 150.0, 150.0, 150.0)):
+        car = np.array([[x, -fixtures.HALF / 2, 0.0, 4.5, 1.8, 1.5]], np.float32)
+        standing.append(replace(base, vehicles=np.concatenate([base.vehicles, car]),
+                                vehicle_kind=np.append(base.vehicle_kind, 0).astype(np.int32),
+                                vehicle_color=np.concatenate([base.vehicle_color, [[200, 0, 0]]]).astype(np.uint8),
+                                light_state=((base.light_state + (i == 5)) % 3).astype(np.int8), time_s=0.05 * i))
+    kept = build_sensor("central")[0]
+    kept.setup(static)
+    draw = "_draw_compiled" if path else "_draw"
+    real, draws = getattr(kept.view, draw), []
+    monkeypatch.setattr(kept.view, draw, lambda *a: draws.append(1) or real(*a))
+    for frame in standing:
+        fresh = build_sensor("central")[0]
+        fresh.setup(static)
+        assert np.array_equal(kept.render(frame, weather), fresh.render(frame, weather))
+    assert len(draws) == 3  # the first frame, the car gone from range (100 and 150 m out: the same), the lights
