@@ -11,7 +11,7 @@ no batching can beat), alternated in one run; and the wall time of the whole gro
 benchmark (2 towns x 3 traffic levels x 25 routes x 2 weather sets = 300 episodes), which
 renders nothing and runs in ``workers`` processes. ``--against REF`` instead times the
 batched and one-at-a-time figures against the one-at-a-time figure of the code at a git
-commit, alternated in one run.
+commit, and the standing car against that code's, alternated in one run.
 """
 
 from __future__ import annotations
@@ -191,6 +191,7 @@ def full_benchmark_s(workers: int = 2, routes: int = 25) -> dict:
 
 FIGURE = {
     "one_at_a_time": "from arl.bench.drive import model_frames_per_s as f; print(f({encoder!r}, {frames}))",
+    "standing": "from arl.bench.drive import standing_frames_per_s as f; print(f({encoder!r}, {frames}, True))",
     "batched": "from arl.bench.drive import batched_lockstep_frames_per_s as f; "
                "print(f({encoder!r}, {batch}, {routes}, {max_steps}))",
 }
@@ -250,10 +251,12 @@ def against_figures(ref: str, encoder: str, batch: int, repeats: int, frames: in
             tail = (made.stderr.strip().splitlines() or ["(no output)"])[-1]
             raise ConfigError(f"--against {ref}: no git commit to check out in {here} ({tail})")
         try:
-            rates: dict[str, list[float]] = {"ref": [], "one_at_a_time": [], "lockstep_of_one": [], "batched": []}
-            for _ in range(repeats):  # alternated, so that a drift of the host's speed falls on all four
-                rates["ref"].append(_figure_in(tree, "one_at_a_time", encoder=encoder, frames=frames))
-                rates["one_at_a_time"].append(_figure_in(here, "one_at_a_time", encoder=encoder, frames=frames))
+            rates: dict[str, list[float]] = {"ref": [], "one_at_a_time": [], "lockstep_of_one": [], "batched": [],
+                                             "ref_standing": [], "standing": []}
+            for _ in range(repeats):  # alternated, so that a drift of the host's speed falls on all six
+                for key, root, what in (("ref", tree, "one_at_a_time"), ("one_at_a_time", here, "one_at_a_time"),
+                                        ("ref_standing", tree, "standing"), ("standing", here, "standing")):
+                    rates[key].append(_figure_in(root, what, encoder=encoder, frames=frames))
                 for key, size in (("lockstep_of_one", 1), ("batched", batch)):
                     rates[key].append(_figure_in(here, "batched", encoder=encoder, batch=size, routes=routes,
                                                  max_steps=max_steps))
@@ -269,7 +272,8 @@ def against_figures(ref: str, encoder: str, batch: int, repeats: int, frames: in
             "speedup": med["batched"] / med["ref"], "one_at_a_time_speedup": med["one_at_a_time"] / med["ref"],
             "batching_speedup": med["batched"] / med["lockstep_of_one"],
             "by_parts": med["one_at_a_time"] / med["ref"] * med["batched"] / med["lockstep_of_one"],
-            "repeats": repeats}
+            "ref_standing_frames_per_s": med["ref_standing"], "standing_frames_per_s": med["standing"],
+            "standing_speedup": med["standing"] / med["ref_standing"], "repeats": repeats}
 
 
 def run(encoders=("tiny", "resnet34"), frames: int = 200, repeats: int = 3, workers: int = 2, full: bool = True,

@@ -32,3 +32,4 @@ def test_against_times_this_code_and_the_ref_alternated():
     assert row["name"] == "drive_against" and row["ref"] == "HEAD" and row["batch"] == 2
     assert row["speedup"] == row["frames_per_s"] / row["ref_frames_per_s"]
     assert row["by_parts"] == pytest.approx(row["one_at_a_time_speedup"] * row["batching_speedup"])
+    assert row["standing_speedup"] == row["standing_frames_per_s"] / row["ref_standing_frames_per_s"]
