@@ -151,6 +151,11 @@ def test_a_malicious_encoder_is_refused_in_one_line(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("module,args,line", [
     ("train", ["data.train=DATA", "data.batch_size=-1"], "data.batch_size: must be a whole number >= 1, not -1"),
+    ("train", ["trainer.max_steps=0"], "trainer.max_steps: must be -1 or a whole number >= 1, not 0"),
+    ("train", ["callbacks.checkpoint.every_n_minutes=0"],
+     "callbacks.checkpoint.every_n_minutes: must be a number > 0 or null, not 0"),
+    ("probe", ["encoder_ckpt=RUN/encoder.pt", "data.train=L", "data.test=T", "mode=linear", "speed_dropout=0.5"],
+     "speed_dropout: 0.5 trains only with mode=finetune, not mode=linear (a linear probe fits cached features)"),
     ("probe", ["steps=0"], "encoder_ckpt: is not set"),
     ("drive", ["routes=abc"], "routes: must be a whole number, not 'abc'"),
     ("collect", ["jpeg_quality=high"], "jpeg_quality: must be a whole number in 1..100, not 'high'"),

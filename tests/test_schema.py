@@ -14,7 +14,7 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
 
 
 @pytest.mark.parametrize("stage,overrides,line", [
-    ("train", ["trainer.max_steps=abc"], "trainer.max_steps: must be a whole number, not 'abc'"),
+    ("train", ["trainer.max_steps=abc"], "trainer.max_steps: must be -1 or a whole number >= 1, not 'abc'"),
     ("train", ["data.batch_size=-1"], "data.batch_size: must be a whole number >= 1, not -1"),
     ("train", ["data.num_workers=many"], "data.num_workers: must be auto or a whole number >= 0, not 'many'"),
     ("train", ["data.on_error=ignore"], "data.on_error: 'ignore' is not one of raise, skip"),

@@ -11,13 +11,11 @@ import torch
 from torch.nn import functional as F
 from tqdm import tqdm
 
-from arl.config import ConfigError
 from arl.data.format import STANDING_MPS
 from arl.nn.encoder import mlp
 from arl.nn.threads import torch_threads
 from arl.probe.labels import labels_of_batch, near_of_batch
-from arl.probe.model import check_inputs, heads_input
-from arl.schema.probe import check_augment
+from arl.probe.model import heads_input
 
 log = logging.getLogger("arl.probe")
 
@@ -139,23 +137,6 @@ def speed_branch(image_dim: int) -> torch.nn.Sequential:
     half the features wide on a smaller encoder."""
     width = max(1, min(256, image_dim // 2))
     return mlp(image_dim, width, width, 1, dropout_before_last=0.5)
-
-
-def check_finetune_options(cfg) -> None:
-    """The measures against the inertia problem act on fine-tuning's batches: a linear
-    probe (cached features) would ignore them, and only the joint heads see a speed to drop."""
-    check_inputs(cfg.inputs, cfg.mode)
-    check_augment(cfg.augment)
-    used = [(key, value) for key, value in (("speed_loss", cfg.speed_loss), ("speed_dropout", cfg.speed_dropout),
-                                            ("augment.name", cfg.augment.name), ("balance", cfg.balance))
-            if value not in (0, "none", "label")]
-    if used and cfg.mode != "finetune":
-        key, value = used[0]
-        raise ConfigError(f"{key}: {value} trains only with mode=finetune, not mode={cfg.mode} "
-                          f"(a linear probe fits cached features)")
-    if cfg.speed_dropout > 0 and cfg.inputs != "joint":
-        raise ConfigError(f"speed_dropout: {cfg.speed_dropout} needs inputs=joint; the heads of "
-                          f"inputs={cfg.inputs} never see the speed")
 
 
 class FineTuner(L.LightningModule):

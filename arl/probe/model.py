@@ -16,7 +16,8 @@ from torch import nn
 from arl.atomic import save_torch
 from arl.config import ConfigError, build_plugin
 from arl.registry import PluginError, registry
-from arl.words import COMMANDS, INPUTS, PROBE_MODES
+from arl.schema.probe import check_inputs
+from arl.words import COMMANDS, PROBE_MODES
 
 WEIGHTS, SPEC = "affordance_model.pt", "affordance_model.yaml"
 # INPUTS, what the heads see: the encoder's z of image, speed and command (the paper); the
@@ -40,15 +41,6 @@ def affordances_by_name(names) -> list:
                               f"an affordance's name must be its registered name")
         out.append(aff)
     return out
-
-
-def check_inputs(inputs: str, mode: str) -> str:
-    if inputs not in INPUTS:
-        raise ConfigError(f"inputs: '{inputs}' is not one of {', '.join(INPUTS)}")
-    if inputs == "classes_on_image" and mode != "finetune":
-        raise ConfigError(f"inputs: classes_on_image needs mode=finetune, not mode={mode} (a linear probe's "
-                          f"controls are inputs=image and inputs=joint)")
-    return inputs
 
 
 def on_image(affordance, inputs: str) -> bool:

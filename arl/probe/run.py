@@ -25,7 +25,7 @@ from arl.data.format import read_manifest
 from arl.nn.load import encoder_spec, load_encoder
 from arl.probe.features import cached_features
 from arl.probe.augment import build_augment
-from arl.probe.fit import (FineTuner, check_finetune_options, fit_linear, fit_statistics, predict_stream,
+from arl.probe.fit import (FineTuner, fit_linear, fit_statistics, predict_stream,
                            balance_weights)
 from arl.probe.labels import read_labels_for_balance
 from arl.probe.model import AffordanceModel, affordances_by_name
@@ -109,7 +109,6 @@ def device_of(cfg: DictConfig) -> str:
 def check_config(cfg: DictConfig) -> DictConfig:
     """The config typed (arl.schema.probe); the fine-tuning trainer's keys Lightning's."""
     cfg = typed(cfg, Probe)
-    check_finetune_options(cfg)
     check_trainer_config(cfg)
     return cfg
 

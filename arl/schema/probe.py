@@ -8,7 +8,7 @@ from omegaconf import MISSING, OmegaConf
 
 from arl.config import ConfigError, conf_dir
 from arl.schema.fields import above, at_least, needed, one_of, within, word_or_count
-from arl.schema.train import Section
+from arl.schema.train import Section, check_open_sections
 from arl.words import AUGMENTS, BALANCES, INPUTS, ON_ERROR, PROBE_MODES
 
 
@@ -76,3 +76,34 @@ class Probe:
     trainer: Section = MISSING
     logger: Section = MISSING
     callbacks: Section = MISSING
+
+    @staticmethod
+    def extra_checks(cfg) -> None:
+        check_finetune_options(cfg)
+        check_open_sections(cfg)
+
+
+def check_inputs(inputs: str, mode: str) -> str:
+    if inputs not in INPUTS:
+        raise ConfigError(f"inputs: '{inputs}' is not one of {', '.join(INPUTS)}")
+    if inputs == "classes_on_image" and mode != "finetune":
+        raise ConfigError(f"inputs: classes_on_image needs mode=finetune, not mode={mode} (a linear probe's "
+                          f"controls are inputs=image and inputs=joint)")
+    return inputs
+
+
+def check_finetune_options(cfg) -> None:
+    """The measures against the inertia problem act on fine-tuning's batches: a linear
+    probe (cached features) would ignore them, and only the joint heads see a speed to drop."""
+    check_inputs(cfg.inputs, cfg.mode)
+    check_augment(cfg.augment)
+    used = [(key, value) for key, value in (("speed_loss", cfg.speed_loss), ("speed_dropout", cfg.speed_dropout),
+                                            ("augment.name", cfg.augment.name), ("balance", cfg.balance))
+            if value not in (0, "none", "label")]
+    if used and cfg.mode != "finetune":
+        key, value = used[0]
+        raise ConfigError(f"{key}: {value} trains only with mode=finetune, not mode={cfg.mode} "
+                          f"(a linear probe fits cached features)")
+    if cfg.speed_dropout > 0 and cfg.inputs != "joint":
+        raise ConfigError(f"speed_dropout: {cfg.speed_dropout} needs inputs=joint; the heads of "
+                          f"inputs={cfg.inputs} never see the speed")

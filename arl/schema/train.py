@@ -5,7 +5,9 @@ from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
 
+from arl.config import to_kwargs
 from arl.schema.fields import above, at_least, given_later, one_of, word_or_count
+from arl.schema.typed import check_ranges
 from arl.words import DECODE, ON_ERROR
 
 #: a plugin's, Lightning's or a ``_target_``'s parameters: their keys and types are its signature's
@@ -41,6 +43,10 @@ class Train:
     trainer: Section = MISSING
     logger: Section = MISSING
     callbacks: Section = MISSING
+
+    @staticmethod
+    def extra_checks(cfg) -> None:
+        check_open_sections(cfg)
 
 
 @dataclass
@@ -83,3 +89,15 @@ class ProbeCallbackRanges:
 #: the ranges of the keys of a ``logger`` or ``callbacks`` section, by its ``_target_``
 TARGET_RANGES = {"arl.train.checkpoints.LastCheckpoint": LastCheckpointRanges,
                  "arl.probe.callback.ProbeCallback": ProbeCallbackRanges}
+
+
+def check_open_sections(cfg) -> None:
+    """The ranges above of the keys of ``trainer``, ``logger`` and ``callbacks`` that a stage
+    has; the keys and types there are Lightning's and the targets' signatures, which
+    arl.train.trainer.check_trainer_config checks once they load."""
+    check_ranges(to_kwargs(cfg.trainer), TrainerRanges, "trainer.")
+    for group in ("logger", "callbacks"):
+        for name in cfg[group]:
+            section = cfg[group][name]
+            if section.get("_target_") in TARGET_RANGES:
+                check_ranges(to_kwargs(section), TARGET_RANGES[section._target_], f"{group}.{name}.")

@@ -3,8 +3,11 @@
 Keys first (an unknown one is named with the keys its section has, as
 ``arl.config.check_keys`` says it), then types (OmegaConf merges the config into the
 structured schema and converts what it can: ``"5"`` to 5), then unset values, bounds
-and choices. The config comes back with exactly its own keys, its values converted: the
-schema never adds a key, so the config a run saves is the one that was composed.
+and choices, then the schema's ``extra_checks(cfg)`` if it has one: what one field's
+bounds cannot say (a value against another, the bounds arl gives the keys of an open
+section), so that the stage's command refuses it before torch loads too. The config
+comes back with exactly its own keys, its values converted: the schema never adds a
+key, so the config a run saves is the one that was composed.
 """
 
 from __future__ import annotations
@@ -36,6 +39,8 @@ def typed(cfg: DictConfig, schema: type) -> DictConfig:
                                       OmegaConf.to_container(cfg, resolve=False)))
     OmegaConf.set_struct(out, True)
     OmegaConf.copy_cache(cfg, out)  # ${now:...} as Hydra resolved it for the run folder
+    if hasattr(schema, "extra_checks"):
+        schema.extra_checks(out)
     return out
 
 

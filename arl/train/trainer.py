@@ -13,8 +13,6 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from arl.config import ConfigError, accepted_parameters, check_keys, check_target, check_types, to_kwargs
-from arl.schema.train import TARGET_RANGES, TrainerRanges
-from arl.schema.typed import check_ranges
 from arl.train.checkpoints import AtomicCheckpointIO, check_resumable, last_checkpoint
 
 
@@ -35,18 +33,14 @@ SET_HERE = {"logger", "callbacks", "default_root_dir"}
 def check_trainer_config(cfg: DictConfig) -> None:
     """``trainer``, ``logger`` and ``callbacks`` as ``build_trainer`` will build them: each
     key a parameter of Lightning's Trainer or of its section's ``_target_``, of the type
-    it annotates and in the range arl.schema.train gives it, checked before a run writes
-    anything."""
+    it annotates, checked before a run writes anything (their ranges are the schema's:
+    arl.schema.train.check_open_sections)."""
     trainer = to_kwargs(cfg.trainer)
     check_keys(trainer, accepted_parameters(L.Trainer) - SET_HERE, "trainer.")
     check_types(L.Trainer, trainer, "trainer.")
-    check_ranges(trainer, TrainerRanges, "trainer.")
     for group in ("logger", "callbacks"):
         for name in cfg[group]:
-            section, prefix = cfg[group][name], f"{group}.{name}."
-            check_target(section, prefix)
-            if section._target_ in TARGET_RANGES:
-                check_ranges(to_kwargs(section), TARGET_RANGES[section._target_], prefix)
+            check_target(cfg[group][name], f"{group}.{name}.")
 
 
 def build_trainer(cfg: DictConfig, run_dir: Path, **overrides) -> L.Trainer:

@@ -49,7 +49,7 @@ def test_outputs_of_a_run(frames_data, tmp_path):
     ("trainer.max_stepz=3", "max_stepz"),  # Hydra's own error: no config has the key
     ("objective.speed_wieght=0.1", "speed_wieght"),
     ("data.bach_size=4", "bach_size"),
-    ("trainer.max_steps=abc", "error: trainer.max_steps: must be a whole number, not 'abc'"),
+    ("trainer.max_steps=abc", "error: trainer.max_steps: must be -1 or a whole number >= 1, not 'abc'"),
     ("data.batch_size=-1", "error: data.batch_size: must be a whole number >= 1, not -1"),
 ])
 def test_mistyped_keys_and_bad_values_are_errors(frames_data, tmp_path, override, message):
