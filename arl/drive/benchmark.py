@@ -73,6 +73,10 @@ class Condition:
                 for w in ws]
 
 
+#: one worker's queue: its job indices, the condition, the episodes, the cars in lockstep
+Chunk = tuple[list[int], Condition, list[tuple], int]
+
+
 def episode_seed(seed: int, route: int, repetition: int) -> int:
     return int(np.random.SeedSequence([seed, route, repetition]).generate_state(1)[0] % 2**31)
 
@@ -235,7 +239,7 @@ def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool
                 seen.add(key)
             jobs.append((i, (t, e), key))
     jobs.sort(key=lambda j: -crowd[j[1][0].town, j[1][0].traffic])
-    chunks = _chunks(jobs, [state.slots(t, batch) for t in conditions])
+    chunks = _chunks(jobs, [state.slots(t, batch) for t in conditions], workers)
     bar = tqdm(total=len(jobs), unit="episode", desc="drive", disable=not progress, smoothing=0.05)
     results: list[list[Episode]] = [[] for _ in conditions]
     driven: dict[tuple, Episode] = {}
@@ -264,14 +268,22 @@ def run_conditions(conditions: list[Condition], workers: int = 1, progress: bool
             for r, c in zip(results, conditions)]
 
 
-def _chunks(jobs: list[tuple], slots: list[int]) -> list[tuple[list[int], Condition, list[tuple], int]]:
+def _chunks(jobs: list[tuple], slots: list[int], workers: int = 1) -> list[Chunk]:
     """The jobs as worker queues (job indices, condition, episodes, slots): one episode
-    each where condition i drives one car at a time (``slots[i]``), else runs of
-    ``QUEUE_PER_SLOT`` episodes per slot."""
-    chunks: list[tuple[list[int], Condition, list[tuple], int]] = []
+    each where condition i drives one car at a time (``slots[i]``), else its episodes cut
+    into a multiple of ``workers`` runs of at most ``QUEUE_PER_SLOT`` per slot, as equal as
+    can be: 25 episodes on 2 workers as 13 and 12, not 16 and 9, which would keep one
+    worker driving while the other waits."""
+    count = [0] * len(slots)
+    for i, _, _ in jobs:
+        count[i] += 1
+    size = []
+    for n, s in zip(count, slots):
+        runs = workers * -(-n // (workers * s * QUEUE_PER_SLOT))
+        size.append(-(-n // runs) if s > 1 else 1)
+    chunks: list[Chunk] = []
     for k, (i, (t, e), _) in enumerate(jobs):
-        size = slots[i] * QUEUE_PER_SLOT if slots[i] > 1 else 1
-        if chunks and chunks[-1][1] is t and len(chunks[-1][0]) < size:
+        if chunks and chunks[-1][1] is t and len(chunks[-1][0]) < size[i]:
             chunks[-1][0].append(k)
             chunks[-1][2].append(e)
         else:

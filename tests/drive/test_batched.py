@@ -88,3 +88,20 @@ def test_a_batched_drive_is_the_one_at_a_time_drive(tmp_path, gt_agent_cfg, monk
     assert traces == alone_traces and sum(map(len, traces.values())) == sum(e.steps for e in alone)
     assert len({(e.outcome, e.steps, e.completion) for e in alone}) > 1  # the cars did not all do the same
     assert all(e.cpu_s > 0 for e in batched)
+
+
+@pytest.mark.parametrize("episodes,workers,slots,sizes", [
+    (25, 2, 8, [13, 12]),  # not 16 and 9: one worker would drive on while the other waits
+    (40, 2, 8, [10, 10, 10, 10]),  # a multiple of the workers, each at most 2 episodes a slot
+    (100, 2, 8, [13] * 7 + [9]),
+    (6, 1, 4, [6]),
+    (3, 2, 1, [1, 1, 1]),  # one car at a time: an episode a queue
+])
+def test_the_workers_get_equal_queues_of_a_condition(episodes, workers, slots, sizes):
+    from arl.drive.benchmark import _chunks
+
+    condition = Condition(agent={})
+    jobs = [(0, (condition, (r, 0, "clear_noon", r)), None) for r in range(episodes)]
+    chunks = _chunks(jobs, [slots], workers)
+    assert [len(c[0]) for c in chunks] == sizes
+    assert [k for c in chunks for k in c[0]] == list(range(episodes)) and all(c[3] == slots for c in chunks)
