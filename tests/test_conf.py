@@ -91,7 +91,7 @@ def test_a_recipe_is_not_an_override_file():
 @pytest.mark.parametrize("text,message", [
     ("data:\n  bach_size: 3\n", "data.bach_size: unknown key; did you mean data.batch_size?"),
     ("data:\n  batch_size: -3\n", "data.batch_size: must be a whole number >= 1, not -3"),
-    ("trainer:\n  max_steps: many\n", "trainer.max_steps: must be a whole number, not 'many'"),
+    ("trainer:\n  max_steps: many\n", "trainer.max_steps: must be -1 or a whole number >= 1, not 'many'"),
     ("objective:\n  lr: fast\n", "objective.lr: must be a number, not 'fast'"),
     ("callbacks:\n  progress:\n    refresh_rat: 3\n", "callbacks.progress.refresh_rat: not a parameter of "
                                                        "lightning.pytorch.callbacks.TQDMProgressBar"),
