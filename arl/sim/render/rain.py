@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from arl.sim.render.pixels import pack, unpack
-
 N_OVERLAYS = 8
 FPS = 20.0
 _STREAK = np.array([206, 210, 216], np.float32)
@@ -36,16 +34,8 @@ def overlays(height: int, width: int, density: float, seed: int) -> list[tuple[n
     return out
 
 
-def apply(img: np.ndarray, overlay: tuple[np.ndarray, np.ndarray]) -> None:
-    """Blend one overlay into a flat packed (see arl.sim.render.pixels) image, in place."""
-    idx, a = overlay
-    if idx.size:
-        px = unpack(img[idx]).astype(np.float32)
-        img[idx] = pack((px + (_STREAK - px) * a[:, None]).astype(np.uint8))
-
-
 def apply_rgb(rgb: np.ndarray, overlay: tuple[np.ndarray, np.ndarray]) -> None:
-    """:func:`apply` on a flat uint8 [n * 3] RGB image, in place (the same pixels)."""
+    """Blend one overlay into a flat uint8 [n * 3] RGB image, in place."""
     idx, a = overlay
     if idx.size:
         px = rgb.reshape(-1, 3)

@@ -8,8 +8,8 @@ stands on the flat ground, the camera is above it), so no ground depth is needed
 
 Before the rain, a frame is a function of the weather, the ego's pose and the boxes in
 range alone, so the camera keeps its last picture under that key: a car standing with
-nothing moving in range (most of a driving table's frames are cars standing in the
-empty town) gets it again, the same bytes, without steps (1) and (2).
+nothing moving in range (a learned car waiting in the empty town) gets it again, the
+same bytes, without steps (1) and (2).
 """
 
 from __future__ import annotations
