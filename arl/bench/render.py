@@ -147,7 +147,8 @@ def highway_env(seed: int = 0, policy_frequency: int | None = None):
 
 
 def _renders(env, step):
-    """Render-only: the three cameras on the env's current frame, a step between renders (untimed)."""
+    """Render-only: the three cameras on the env's current frame, a step between renders
+    (untimed); the step's own observation drew that frame, so the cameras forget it first."""
     cams = list(env.sensors.values())
 
     def run(n: int) -> float:
@@ -155,6 +156,8 @@ def _renders(env, step):
         for _ in range(n):
             step(1)
             frame = env.world.frame_state()
+            for cam in cams:
+                cam.view.forget()
             t0 = time.perf_counter()
             for cam in cams:
                 cam.render(frame, env.weather)

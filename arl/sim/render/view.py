@@ -55,6 +55,10 @@ class CameraView:
         self.town = prepare(static)
         self._looks, self._still = {}, None  # tables depend on the town's palette
 
+    def forget(self) -> None:
+        """Drop the kept picture, so that the next render draws (what a bench of drawing times)."""
+        self._still = None
+
     def _look(self, weather: str):
         if weather not in self._looks:
             w = get_weather(weather)

@@ -54,3 +54,19 @@ def test_versus_highway_env_reports_interleaved_ratios():
     for key in ("stock", "per_sim_step", "render_only", "compiled_over_numpy_render"):
         assert row[key]["ratio"] > 0 and row[key]["min"] <= row[key]["ratio"] <= row[key]["max"]
     assert all(v > 0 for v in row["fps"].values())
+
+
+def test_the_render_only_figure_draws_every_frame(monkeypatch):
+    """The step before each timed render already drew its frame: kept, the figure would
+    time the kept picture (arl.sim.render.view), not the drawing."""
+    from arl.sim.render.view import CameraView
+
+    draws = []
+    for name in ("_draw", "_draw_compiled"):
+        real = getattr(CameraView, name)
+        monkeypatch.setattr(CameraView, name, lambda self, *a, real=real: draws.append(1) or real(self, *a))
+    env, step = bench.arl_env()
+    run = bench._renders(env, step)
+    draws.clear()
+    run(3)
+    assert len(draws) == 2 * 3 * len(env.sensors)  # the step's observation and the timed render
