@@ -86,12 +86,12 @@ def queue(cfg: DictConfig, runner: Runner) -> None:
             for label, by_seed in trained.items():
                 encoders.setdefault(label, {}).update(by_seed)
             probes = probe(cfg, trained, labelled, test, runner)
-        results = list(probes.values())
+        results = [p.folder for p in probes.values()]
     else:
         encoders = pretrain(cfg, datasets, runner) if cfg.pretrain else {}
         if cfg.probe:
             probes = probe(cfg, encoders, labelled_subsets(cfg, datasets, runner), test, runner)
-            results = list(probes.values())
+            results = [p.folder for p in probes.values()]
     if cfg.drive:
         results = drive(cfg, encoders, probes, runner)
     if results:  # the rows' folders in the config's order, which the table keeps

@@ -8,6 +8,7 @@ import hashlib
 import logging
 import re
 from pathlib import Path
+from typing import NamedTuple
 
 from arl.config import ConfigError
 from arl.experiment.runner import Runner
@@ -81,6 +82,13 @@ def pretrain_seeds(cfg) -> list[int]:
     return seeds[:1] if cfg.probe and cfg.probe.get("encoder_seeds") == "first" else seeds
 
 
+def row_seeds(cfg, row) -> list[int]:
+    """A pre-training row's seeds: the experiment's, or only its first where the row says
+    ``encoder_seeds: first``."""
+    seeds = pretrain_seeds(cfg)
+    return seeds[:1] if row.get("encoder_seeds") == "first" else seeds
+
+
 def _installed(row) -> bool:
     """Whether a row's objective is installed. A row that names the ``package`` its
     objective comes from (an outside one, such as arl-peers) is left out without it; any
@@ -131,7 +139,8 @@ def pretrain(cfg, datasets: dict[str, Path], run: Runner, seeds: list[int] | Non
                     f"++objective.lr_milestones=[{s.lr_halve_at}]"]
             folders[row.dataset] = (Path(cfg.pretrain_dir) / f"{datasets[row.dataset].name}_{_args_hash(args)}", args)
         folder, _ = folders[row.dataset]
-        encoders[row.label] = {seed: folder / row.objective / f"seed{seed}" / "encoder.pt" for seed in seeds}
+        encoders[row.label] = {seed: folder / row.objective / f"seed{seed}" / "encoder.pt" for seed in seeds
+                               if seed in row_seeds(cfg, row)}
         for seed, path in encoders[row.label].items():
             if not path.exists():
                 todo.setdefault((seed, row.dataset), []).append(row.objective)
@@ -169,8 +178,13 @@ def _finetune(scale, mode: str, inputs: str) -> list[str]:
     return [*args, f"speed_dropout={f.speed_dropout}"] if inputs == "joint" else args
 
 
+class ProbeRow(NamedTuple):
+    folder: Path  # probe/NAME, the row's runs
+    encoder_seeds: tuple[int, ...]  # the pre-training seeds it is fine-tuned from
+
+
 def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path,
-          run: Runner) -> dict[str, Path]:
+          run: Runner) -> dict[str, ProbeRow]:
     """Probe runs by row name (one row per encoder, labelled set and probe input), the
     encoders' seeds and the probe seeds in subfolders. ``probe.inputs`` (default joint,
     the paper's) may add the image-only control, whose rows arl-report names
@@ -185,7 +199,7 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
                 base = label if len(labelled) == 1 else labelled_row(key, label)
                 row = base + INPUTS_SUFFIX.get(what, f" ({what})")
                 name = _folder_name(row)
-                rows[row] = Path(cfg.out_dir) / "probe" / name
+                rows[row] = ProbeRow(Path(cfg.out_dir) / "probe" / name, tuple(ckpts))
                 for encoder_seed, ckpt in ckpts.items():
                     folder = probe_folder(cfg, name, encoder_seed)
                     seeds = [x for x in probe_seeds(cfg) if not (folder / f"seed{x}" / "metrics.json").exists()]
@@ -202,28 +216,30 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
 
 
 def drive_agents(cfg, encoders: dict[str, dict[int, Path]],
-                 probes: dict[str, Path]) -> list[tuple[str, int | None, list[str]]]:
+                 probes: dict[str, ProbeRow]) -> list[tuple[str, int | None, list[str]]]:
     """(row name, pre-training seed, arl-drive arguments): an affordance driver per fine-tuned
     probe run, and the end-to-end driver of a BC pre-training run when asked for. With
     several pre-training seeds (``probe.encoder_seeds: all``) each row drives the model
     of every seed, so that a driving table compares pre-training methods over their seeds
-    rather than one model each (the tables pool the seeds' results into mean and spread);
-    with one, the seed is None."""
+    rather than one model each (the tables pool the seeds' results into mean and spread),
+    a row of ``encoder_seeds: first`` from its first only; with one, the seed is None."""
     agents = []
     seeds, first_probe = pretrain_seeds(cfg), probe_seeds(cfg)[0]
     several = len(seeds) > 1
     for seed in seeds:
         tag = seed if several else None
-        for row, folder in probes.items():  # the row names a table's line, the folder holds its runs
-            agents.append((row, tag, ["agent=affordances", "affordances=model",
-                                      f"model_ckpt={probe_folder(cfg, folder.name, seed) / f'seed{first_probe}'}"]))
+        for row, p in probes.items():  # the row names a table's line, the folder holds its runs
+            if seed in p.encoder_seeds:
+                ckpt = probe_folder(cfg, p.folder.name, seed) / f"seed{first_probe}"
+                agents.append((row, tag, ["agent=affordances", "affordances=model", f"model_ckpt={ckpt}"]))
         for extra in cfg.drive.get("end_to_end") or []:
-            agents.append((f"{extra} end_to_end", tag, ["agent=end_to_end",
-                                                        f"model_ckpt={encoders[extra][seed].parent}"]))
+            if seed in encoders[extra]:
+                agents.append((f"{extra} end_to_end", tag, ["agent=end_to_end",
+                                                            f"model_ckpt={encoders[extra][seed].parent}"]))
     return agents
 
 
-def drive(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, Path], run: Runner) -> list[Path]:
+def drive(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, ProbeRow], run: Runner) -> list[Path]:
     """One arl-drive multirun per (agent, pre-training seed, condition) over the traffic
     levels it has no results.json for (a drive cut short runs again only its missing
     levels: each is tens of minutes at cpu scale); the agents' folders in row order, the

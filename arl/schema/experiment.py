@@ -73,6 +73,9 @@ class PretrainRow:
     objective: str = MISSING
     dataset: str = MISSING  # a key of datasets
     package: Optional[str] = None  # the outside package of the objective: the row is left out without it
+    # "first": the row pre-trains, probes and drives from the experiment's first pre-training
+    # seed only (a row no claim compares, kept in the table without tripling its cost)
+    encoder_seeds: Optional[str] = one_of("all", "first", default=None)
 
 
 @dataclass

@@ -12,9 +12,11 @@ pretrain:
   - {label: forward, objective: forward, dataset: expert}
   - {label: inverse, objective: inverse, dataset: expert}
   - {label: bc, objective: bc, dataset: expert}
-  # the later peers (contrib/arl-peers, #17): left out where that package is not installed
-  - {label: aco, objective: aco, dataset: expert, package: arl-peers}
-  - {label: ego_motion, objective: ego_motion, dataset: expert, package: arl-peers}
+  # the later peers (contrib/arl-peers, #17): left out where that package is not installed, and
+  # driven from the first pre-training seed only (finding g pairs them with BC and inverse on
+  # that seed): three seeds of theirs would add a third to the table's time
+  - {label: aco, objective: aco, dataset: expert, package: arl-peers, encoder_seeds: first}
+  - {label: ego_motion, objective: ego_motion, dataset: expert, package: arl-peers, encoder_seeds: first}
 labelled: {from: expert, labels: ten_percent}
 test: test
 probe: {mode: finetune, seeds: [0], encoder_seeds: all}   # every pre-training seed drives: the rows

@@ -74,16 +74,17 @@ def test_table1_at_cpu_scale_pretrains_three_seeds_per_objective_and_probes_each
 @pytest.mark.cli
 @pytest.mark.parametrize("recipe", ["table3_driving", "table4_data_ablation", "supp_bc_driving_vs_pretraining"])
 def test_driving_tables_drive_every_pretraining_seed_in_the_conditions_the_recipe_names(recipe, tmp_path):
-    """Each row's fine-tuned model of each of the 3 pre-training seeds drives each condition
-    (town and weather set) of the recipe, in a folder per seed: the paper's Training Town
-    and New Town under the training weathers, and the new town under the new weathers."""
+    """Each row's fine-tuned model of each of the 3 pre-training seeds (of the first alone
+    where the row says ``encoder_seeds: first``) drives each condition (town and weather
+    set) of the recipe, in a folder per seed: the paper's Training Town and New Town under
+    the training weathers, and the new town under the new weathers."""
     recipe_cfg = OmegaConf.load(Path(conf_dir()) / "recipe" / f"{recipe}.yaml")
     conditions = [(c.town, c.weather) for c in recipe_cfg.drive.conditions]
     assert conditions == [("town01", "train"), ("town02", "train"), ("town02", "new")]
     lines = _commands(recipe, tmp_path)
     trains = [x for x in lines if x.startswith("arl-train")]
-    assert sorted(re.search(r" seed=(\d) ", x).group(1) for x in trains) == sorted(
-        str(s) for s in range(3) for _ in range(len(trains) // 3))
+    assert {re.search(r" seed=(\d) ", x).group(1) for x in trains} == {"0", "1", "2"}
+    first = {row.label for row in recipe_cfg.pretrain if row.get("encoder_seeds") == "first"}
     drives = [x for x in lines if x.startswith("arl-drive")]
     driven = {}
     for drive in drives:
@@ -94,7 +95,8 @@ def test_driving_tables_drive_every_pretraining_seed_in_the_conditions_the_recip
         if "agent=affordances" in drive:
             assert f"/encoder_seed{seed}/seed0 " in drive  # the model fine-tuned from that seed's encoder
         driven.setdefault(row, set()).add((int(seed), town, weather))
-    assert driven and all(v == {(s, t, w) for s in range(3) for t, w in conditions} for v in driven.values())
+    assert driven and all(v == {(s, t, w) for s in (range(1) if row in first else range(3)) for t, w in conditions}
+                          for row, v in driven.items())
 
 
 @pytest.mark.cli

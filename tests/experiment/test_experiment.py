@@ -188,3 +188,37 @@ def test_a_row_of_an_outside_package_is_left_out_without_it(tmp_path):
     with pytest.raises(ConfigError, match=r"pretrain: row 'elsewhere': unknown objective 'not_installed'; "
                                           r"installed: .*bc"):
         stages.pretrain(cfg, {"expert": tmp_path / "data"}, lambda name, args: None)
+
+
+def test_a_row_of_first_encoder_seeds_runs_from_the_first_seed_only(tmp_path):
+    """Table 3's peer rows say ``encoder_seeds: first``: they pre-train, fine-tune and drive
+    from seed 0 alone while the rows its claims compare go over every seed."""
+    from arl.experiment.run import queue
+    from arl.testing.compose import compose_stage
+
+    cfg = compose_stage("reproduce", "recipe=table3_driving", "scale=cpu", f"out_dir={tmp_path / 'x'}",
+                        f"pretrain_dir={tmp_path / 'enc'}", f"dataset_dir={tmp_path / 'data'}")
+    assert {row.label: row.get("encoder_seeds") for row in cfg.pretrain}["aco"] == "first"
+    commands = []
+    queue(cfg, lambda name, args: commands.append((name, args)))
+
+    def seeds_of(label: str, tool: str) -> set[str]:
+        found = set()
+        for _, args in commands:
+            if args[0] != tool:
+                continue
+            if tool == "arl-train":
+                objectives = next(a for a in args if a.startswith("objective=")).split("=")[1].split(",")
+                if label in objectives:
+                    found.add(next(a for a in args if a.startswith("seed=")).split("=")[1])
+            elif f"label={label}" in args:
+                out = next(a for a in args if a.startswith("out_dir="))
+                found.add(next(p for p in out.split("/") if p.startswith("encoder_seed")))
+        return found
+
+    seeds = [str(s) for s in cfg.scale.pretrain_seeds]
+    assert len(seeds) == 3
+    assert seeds_of("bc", "arl-train") == set(seeds) and seeds_of("aco", "arl-train") == {seeds[0]}
+    for tool in ("arl-probe", "arl-drive"):
+        assert seeds_of("bc", tool) == {f"encoder_seed{s}" for s in seeds}
+        assert seeds_of("aco", tool) == seeds_of("ego_motion", tool) == {f"encoder_seed{seeds[0]}"}
