@@ -19,7 +19,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from arl.config import ConfigError, check_keys
 from arl.experiment.runner import Runner
-from arl.experiment.stages import collect_datasets, drive, labelled_subsets, pretrain, pretrain_seeds, probe
+from arl.experiment.borrow import lent_rows
+from arl.experiment.stages import (collect_datasets, drive, labelled_subsets, pretrain, pretrain_seeds, probe,
+                                   probe_rows, report_labels)
 from arl.experiment.status import report as status_report
 from arl.experiment.summary import Summary
 from arl.schema.experiment import Experiment
@@ -90,14 +92,19 @@ def queue(cfg: DictConfig, runner: Runner) -> None:
     else:
         encoders = pretrain(cfg, datasets, runner) if cfg.pretrain else {}
         if cfg.probe:
-            probes = probe(cfg, encoders, labelled_subsets(cfg, datasets, runner), test, runner)
+            labelled = labelled_subsets(cfg, datasets, runner)
+            lent = lent_rows(cfg, probe_rows(cfg, encoders, labelled, test)) if cfg.drive else {}
+            probes = probe(cfg, encoders, labelled, test, runner, lent)
             results = [p.folder for p in probes.values()]
+    labels = []
     if cfg.drive:
-        results = drive(cfg, encoders, probes, runner)
+        driven = drive(cfg, encoders, probes, runner)
+        results = [folder for folder, _ in driven]
+        labels = report_labels(driven)
     if results:  # the rows' folders in the config's order, which the table keeps
         title = cfg.title.replace("\\", "\\\\").replace("'", "\\'")  # quoted: titles hold , ( ) :
         runner("report", ["arl-report", f"runs=[{','.join(map(str, results))}]", f"title='{title}'",
-                          f"name={cfg.name}_{cfg.scale.name}",
+                          f"name={cfg.name}_{cfg.scale.name}", *labels,
                           f"out_dir={cfg.report.dir}"])
     # the pre-training loss curves, one picture per table: every encoder that has its
     # training logs, or gets them in this invocation (an untrained one's folder is passed

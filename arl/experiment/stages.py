@@ -105,21 +105,22 @@ def _installed(row) -> bool:
                       f"says package: NAME, and is left out where it is not installed)")
 
 
-def pretrain(cfg, datasets: dict[str, Path], run: Runner, seeds: list[int] | None = None) -> dict[str, dict[int, Path]]:
+def pretrain(cfg, datasets: dict[str, Path], run: Runner, seeds: list[int] | None = None,
+             quiet: bool = False) -> dict[str, dict[int, Path]]:
     """Encoders by row label and pre-training seed; one arl-train multirun per dataset and seed.
 
     Encoders live in ``pretrain_dir``, shared between experiments, in a folder named
     after the dataset and a hash of the training arguments (the seed excluded), one
     subfolder per objective and seed: Tables 1, 3 and 4 pre-train the same encoders on
     the same data, and each is trained once. ``seeds``: only these (default: all the
-    experiment's).
+    experiment's). ``quiet``: no line for the rows left out (another experiment's plan).
     """
     s = cfg.scale
     several = len(pretrain_seeds(cfg)) > 1
     seeds = pretrain_seeds(cfg) if seeds is None else seeds
     encoders, todo, folders = {}, {}, {}
     # queue() passes here once per seed: a row left out is said on the first pass only
-    first_pass = seeds[:1] == pretrain_seeds(cfg)[:1]
+    first_pass = seeds[:1] == pretrain_seeds(cfg)[:1] and not quiet
 
     def skip(row, why: str, *args) -> None:
         if first_pass:
@@ -162,9 +163,10 @@ def probe_seeds(cfg) -> list[int]:
     return [int(x) for x in seeds]
 
 
-def probe_folder(cfg, name: str, encoder_seed: int) -> Path:
-    """probe/NAME/seedP with one pre-training seed; probe/NAME/encoder_seedE/seedP with several."""
-    folder = Path(cfg.out_dir) / "probe" / name
+def probe_folder(cfg, name: str, encoder_seed: int, probes: Path | None = None) -> Path:
+    """probe/NAME/seedP with one pre-training seed; probe/NAME/encoder_seedE/seedP with
+    several (``probes``: the probe/ folder, by default this experiment's)."""
+    folder = (Path(cfg.out_dir) / "probe" if probes is None else probes) / name
     return folder / f"encoder_seed{encoder_seed}" if len(pretrain_seeds(cfg)) > 1 else folder
 
 
@@ -181,16 +183,15 @@ def _finetune(scale, mode: str, inputs: str) -> list[str]:
 class ProbeRow(NamedTuple):
     folder: Path  # probe/NAME, the row's runs
     encoder_seeds: tuple[int, ...]  # the pre-training seeds it is fine-tuned from
+    label: str  # the row's name in its runs: this experiment's, or its lender's (arl.experiment.borrow)
+    base: str  # the label arl-probe is given (the row's name less its probe input's suffix)
+    commands: dict  # encoder seed -> its arl-probe arguments less the seeds, label and folder
 
 
-def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path,
-          run: Runner) -> dict[str, ProbeRow]:
-    """Probe runs by row name (one row per encoder, labelled set and probe input), the
-    encoders' seeds and the probe seeds in subfolders. ``probe.inputs`` (default joint,
-    the paper's) may add the image-only control, whose rows arl-report names
-    "... (image only)"."""
+def probe_rows(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path) -> dict[str, ProbeRow]:
+    """The probe rows this experiment plans, by name (one per encoder, labelled set and
+    probe input), whatever of them is done."""
     s, p = cfg.scale, cfg.probe
-    several = len(pretrain_seeds(cfg)) > 1
     inputs = p.get("inputs") or ["joint"]
     rows = {}
     for key, labels in labelled.items():
@@ -198,68 +199,105 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
             for what in [inputs] if isinstance(inputs, str) else inputs:
                 base = label if len(labelled) == 1 else labelled_row(key, label)
                 row = base + INPUTS_SUFFIX.get(what, f" ({what})")
-                name = _folder_name(row)
-                rows[row] = ProbeRow(Path(cfg.out_dir) / "probe" / name, tuple(ckpts))
-                for encoder_seed, ckpt in ckpts.items():
-                    folder = probe_folder(cfg, name, encoder_seed)
-                    seeds = [x for x in probe_seeds(cfg) if not (folder / f"seed{x}" / "metrics.json").exists()]
-                    if not seeds:
-                        continue
-                    run(f"probe {row}" + (f" encoder seed {encoder_seed}" if several else ""), [
-                        "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", f"encoder_ckpt={ckpt}",
-                        f"mode={p.mode}", f"inputs={what}", f"data.train={labels}", f"data.test={test}",
-                        f"steps={s.probe_steps[p.mode]}", f"batch_size={s.probe_batch_size}",
-                        *_finetune(s, p.mode, what),
-                        f"label={_hydra_string(base)}", f"trainer={s.trainer}", f"data.num_workers={s.loader_workers}",
-                        f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}", "progress=true", *_launcher(cfg)])
+                commands = {seed: [f"encoder_ckpt={ckpt}", f"mode={p.mode}", f"inputs={what}", f"data.train={labels}",
+                                   f"data.test={test}", f"steps={s.probe_steps[p.mode]}",
+                                   f"batch_size={s.probe_batch_size}", *_finetune(s, p.mode, what),
+                                   f"trainer={s.trainer}", f"data.num_workers={s.loader_workers}"]
+                            for seed, ckpt in ckpts.items()}
+                rows[row] = ProbeRow(Path(cfg.out_dir) / "probe" / _folder_name(row), tuple(ckpts), row, base,
+                                     commands)
     return rows
 
 
-def drive_agents(cfg, encoders: dict[str, dict[int, Path]],
-                 probes: dict[str, ProbeRow]) -> list[tuple[str, int | None, list[str]]]:
-    """(row name, pre-training seed, arl-drive arguments): an affordance driver per fine-tuned
-    probe run, and the end-to-end driver of a BC pre-training run when asked for. With
-    several pre-training seeds (``probe.encoder_seeds: all``) each row drives the model
-    of every seed, so that a driving table compares pre-training methods over their seeds
-    rather than one model each (the tables pool the seeds' results into mean and spread),
-    a row of ``encoder_seeds: first`` from its first only; with one, the seed is None."""
+def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path,
+          run: Runner, lent: dict[str, ProbeRow] | None = None) -> dict[str, ProbeRow]:
+    """Probe runs by row name, the encoders' seeds and the probe seeds in subfolders.
+    ``probe.inputs`` (default joint, the paper's) may add the image-only control, whose
+    rows arl-report names "... (image only)". ``lent``: rows another experiment runs with
+    the same commands, by this experiment's row name, run (once) in that one's folders."""
+    several = len(pretrain_seeds(cfg)) > 1
+    rows = {name: (lent or {}).get(name, row) for name, row in probe_rows(cfg, encoders, labelled, test).items()}
+    for row in rows.values():
+        for encoder_seed, args in row.commands.items():
+            folder = probe_folder(cfg, row.folder.name, encoder_seed, row.folder.parent)
+            seeds = [x for x in probe_seeds(cfg) if not (folder / f"seed{x}" / "metrics.json").exists()]
+            if not seeds:
+                continue
+            run(f"probe {row.label}" + (f" encoder seed {encoder_seed}" if several else ""), [
+                "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", *args, f"label={_hydra_string(row.base)}",
+                f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}", "progress=true", *_launcher(cfg)])
+    return rows
+
+
+class Agent(NamedTuple):
+    row: str  # its line in this experiment's table
+    label: str  # the name its runs carry (its lender's, where the row is borrowed)
+    seed: int | None  # the pre-training seed it drives from (None: the experiment has one)
+    args: list[str]  # arl-drive's arguments that choose the agent
+    drive: Path  # the drive/ folder its runs go in
+
+
+def drive_agents(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, ProbeRow]) -> list[Agent]:
+    """An affordance driver per fine-tuned probe run, and the end-to-end driver of a BC
+    pre-training run when asked for. With several pre-training seeds (``probe.encoder_seeds:
+    all``) each row drives the model of every seed, so that a driving table compares
+    pre-training methods over their seeds rather than one model each (the tables pool the
+    seeds' results into mean and spread), a row of ``encoder_seeds: first`` from its first
+    only; with one, the seed is None. A borrowed row drives in its lender's drive/ folder."""
     agents = []
     seeds, first_probe = pretrain_seeds(cfg), probe_seeds(cfg)[0]
-    several = len(seeds) > 1
+    several, own = len(seeds) > 1, Path(cfg.out_dir) / "drive"
     for seed in seeds:
         tag = seed if several else None
-        for row, p in probes.items():  # the row names a table's line, the folder holds its runs
+        for row, p in probes.items():
             if seed in p.encoder_seeds:
-                ckpt = probe_folder(cfg, p.folder.name, seed) / f"seed{first_probe}"
-                agents.append((row, tag, ["agent=affordances", "affordances=model", f"model_ckpt={ckpt}"]))
+                ckpt = probe_folder(cfg, p.folder.name, seed, p.folder.parent) / f"seed{first_probe}"
+                agents.append(Agent(row, p.label, tag, ["agent=affordances", "affordances=model", f"model_ckpt={ckpt}"],
+                                    p.folder.parent.parent / "drive"))  # <experiment>/probe/NAME -> <experiment>/drive
         for extra in cfg.drive.get("end_to_end") or []:
             if seed in encoders[extra]:
-                agents.append((f"{extra} end_to_end", tag, ["agent=end_to_end",
-                                                            f"model_ckpt={encoders[extra][seed].parent}"]))
+                name = f"{extra} end_to_end"
+                agents.append(Agent(name, name, tag, ["agent=end_to_end", f"model_ckpt={encoders[extra][seed].parent}"],
+                                    own))
     return agents
 
 
-def drive(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, ProbeRow], run: Runner) -> list[Path]:
+def drive_args(cfg, town: str, weather: str) -> list[str]:
+    """arl-drive's arguments for a condition that do not choose the agent or its folder."""
+    s = cfg.scale
+    return [f"town={town}", f"weather={weather}", f"routes={s.routes}", f"max_route_m={_hydra_value(s.max_route_m)}",
+            f"repetitions={s.repetitions}", f"weathers_per_route={s.weathers_per_route}",
+            f"blocked_s={_hydra_value(s.blocked_s)}", f"workers={cfg.workers}"]
+
+
+def drive(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, ProbeRow],
+          run: Runner) -> list[tuple[Path, str | None]]:
     """One arl-drive multirun per (agent, pre-training seed, condition) over the traffic
     levels it has no results.json for (a drive cut short runs again only its missing
-    levels: each is tens of minutes at cpu scale); the agents' folders in row order, the
-    first seed's first (a table cut short has every row of its first seeds)."""
-    root, d, rows = Path(cfg.out_dir) / "drive", cfg.drive, []
-    for label, seed, args in drive_agents(cfg, encoders, probes):
-        row = root / _folder_name(label)
-        if row not in rows:
-            rows.append(row)
+    levels: each is tens of minutes at cpu scale). Returns the agents' folders in row
+    order, the first seed's first (a table cut short has every row of its first seeds),
+    each with the name this table gives it where its runs carry another (a borrowed row)."""
+    d, rows = cfg.drive, {}
+    for agent in drive_agents(cfg, encoders, probes):
+        row = agent.drive / _folder_name(agent.label)
+        rows.setdefault(row, agent.row if agent.row != agent.label else None)
         for cond in d.conditions:
-            folder = (row if seed is None else row / f"encoder_seed{seed}") / f"{cond.town}_{cond.weather}"
+            folder = (row if agent.seed is None else row / f"encoder_seed{agent.seed}") / f"{cond.town}_{cond.weather}"
             missing = [traffic for traffic in d.traffic if not (folder / traffic / "results.json").exists()]
             if not missing:
                 continue
-            run(f"drive {label}" + ("" if seed is None else f" encoder seed {seed}") + f" {cond.town} {cond.weather}", [
-                "arl-drive", "-m", f"traffic={','.join(missing)}", *args, f"town={cond.town}",
-                f"weather={cond.weather}", f"routes={cfg.scale.routes}",
-                f"max_route_m={_hydra_value(cfg.scale.max_route_m)}",
-                f"repetitions={cfg.scale.repetitions}", f"weathers_per_route={cfg.scale.weathers_per_route}",
-                f"blocked_s={_hydra_value(cfg.scale.blocked_s)}",
-                f"workers={cfg.workers}", f"label={_hydra_string(label)}", f"out_dir={folder}",
+            seed = "" if agent.seed is None else f" encoder seed {agent.seed}"
+            run(f"drive {agent.label}{seed} {cond.town} {cond.weather}", [
+                "arl-drive", "-m", f"traffic={','.join(missing)}", *agent.args,
+                *drive_args(cfg, cond.town, cond.weather), f"label={_hydra_string(agent.label)}", f"out_dir={folder}",
                 "hydra.sweep.subdir=${traffic}", "progress=true", *_launcher(cfg)])
-    return rows
+    return list(rows.items())
+
+
+def report_labels(driven: list[tuple[Path, str | None]]) -> list[str]:
+    """arl-report's ``labels`` argument for ``drive``'s rows: a borrowed row under this
+    table's name for it, "" (its runs' label) for the others; none where nothing is borrowed."""
+    if not any(name for _, name in driven):
+        return []
+    names = [_hydra_string(name) if name else "''" for _, name in driven]
+    return [f"labels=[{','.join(names)}]"]

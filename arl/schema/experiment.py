@@ -97,6 +97,7 @@ class DrivePlan:
     traffic: List[str] = MISSING
     conditions: List[Condition] = MISSING
     end_to_end: Optional[List[str]] = None  # pretrain labels whose BC network drives itself
+    borrows: Optional[List[str]] = None  # recipes whose rows of the same commands are this one's (experiment.borrow)
 
 
 @dataclass

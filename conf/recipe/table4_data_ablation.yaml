@@ -19,6 +19,9 @@ drive:
   # the paper's Training Town and New Town (town02 under the training weathers, as NoCrash's
   # new town beside which the paper sets CILRS), then new town and new weather at once
   conditions: [{town: town01, weather: train}, {town: town02, weather: train}, {town: town02, weather: new}]
+  # a row Table 3 runs with the same commands (same encoders, labels and fine-tuning) is
+  # Table 3's, run once (arl.experiment.borrow): the five hours labels on no data and on 50 h
+  borrows: [table3_driving]
 # the claims arl findings tests on this table's runs (docs/results/findings.md; arl.schema.experiment.Claim)
 claims:
   - key: e

@@ -90,7 +90,7 @@ def test_recipe_sections_are_strict():
     check_recipe(cfg)
     with open_dict(cfg):
         cfg.drive.tasks = ["empty"]
-    with pytest.raises(ConfigError, match=r"drive.tasks: unknown key; keys: conditions, end_to_end, traffic"):
+    with pytest.raises(ConfigError, match=r"drive.tasks: unknown key; keys: borrows, conditions, end_to_end, traffic"):
         check_recipe(cfg)
     with open_dict(cfg):
         del cfg.drive["tasks"]
