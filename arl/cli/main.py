@@ -136,8 +136,8 @@ def parser() -> argparse.ArgumentParser:
     fnd.add_argument("--scale", default="cpu")
     fnd.add_argument("--ground-truth", help="an arl-drive folder of the ground-truth benchmark (claim f)")
     fnd.add_argument("--row", action="append", default=[], metavar="EXPERIMENT:LABEL=FOLDER",
-                     help="a row of EXPERIMENT read from another experiment's row folder that ran it "
-                          "(e.g. table4_data_ablation:five hours labels, 50 h data=.../table3_driving_cpu/drive/bc)")
+                     help="a row of EXPERIMENT read from another experiment's row folder that ran it, beside "
+                          "those the recipes borrow (drive.borrows), which are read without it")
     fnd.add_argument("--out", default="findings.md")
     fnd.set_defaults(func=_findings)
 

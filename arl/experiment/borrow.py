@@ -43,6 +43,12 @@ def lent_rows(cfg, ours: dict[str, ProbeRow]) -> dict[str, ProbeRow]:
     return lent
 
 
+def borrowed_folders(cfg) -> dict[str, Path]:
+    """This experiment's borrowed rows, by its name for them -> the lender's drive folder
+    (what ``arl findings`` reads for them)."""
+    return {name: row.driven() for name, row in lent_rows(cfg, planned_rows(cfg)).items()}
+
+
 def planned_rows(cfg) -> dict[str, ProbeRow]:
     """An experiment's probe rows as it would plan them, running nothing."""
     def nothing(stage, args):

@@ -187,6 +187,10 @@ class ProbeRow(NamedTuple):
     base: str  # the label arl-probe is given (the row's name less its probe input's suffix)
     commands: dict  # encoder seed -> its arl-probe arguments less the seeds, label and folder
 
+    def driven(self) -> Path:
+        """The folder of the row's drives: ``<experiment>/drive/NAME`` beside its ``probe/NAME``."""
+        return self.folder.parent.parent / "drive" / _folder_name(self.label)
+
 
 def probe_rows(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path) -> dict[str, ProbeRow]:
     """The probe rows this experiment plans, by name (one per encoder, labelled set and
@@ -234,7 +238,7 @@ class Agent(NamedTuple):
     label: str  # the name its runs carry (its lender's, where the row is borrowed)
     seed: int | None  # the pre-training seed it drives from (None: the experiment has one)
     args: list[str]  # arl-drive's arguments that choose the agent
-    drive: Path  # the drive/ folder its runs go in
+    folder: Path  # its drives' folder, a subfolder per pre-training seed where there are several
 
 
 def drive_agents(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, ProbeRow]) -> list[Agent]:
@@ -253,12 +257,12 @@ def drive_agents(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, Pr
             if seed in p.encoder_seeds:
                 ckpt = probe_folder(cfg, p.folder.name, seed, p.folder.parent) / f"seed{first_probe}"
                 agents.append(Agent(row, p.label, tag, ["agent=affordances", "affordances=model", f"model_ckpt={ckpt}"],
-                                    p.folder.parent.parent / "drive"))  # <experiment>/probe/NAME -> <experiment>/drive
+                                    p.driven()))
         for extra in cfg.drive.get("end_to_end") or []:
             if seed in encoders[extra]:
                 name = f"{extra} end_to_end"
                 agents.append(Agent(name, name, tag, ["agent=end_to_end", f"model_ckpt={encoders[extra][seed].parent}"],
-                                    own))
+                                    own / _folder_name(name)))
     return agents
 
 
@@ -279,7 +283,7 @@ def drive(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, ProbeRow]
     each with the name this table gives it where its runs carry another (a borrowed row)."""
     d, rows = cfg.drive, {}
     for agent in drive_agents(cfg, encoders, probes):
-        row = agent.drive / _folder_name(agent.label)
+        row = agent.folder
         rows.setdefault(row, agent.row if agent.row != agent.label else None)
         for cond in d.conditions:
             folder = (row if agent.seed is None else row / f"encoder_seed{agent.seed}") / f"{cond.town}_{cond.weather}"

@@ -339,6 +339,28 @@ def test_a_row_another_experiment_ran_is_read_under_the_borrowing_experiments_na
     assert f"table4_data_ablation's \"five hours labels, 50 h data\" from `{tmp_path / '50 h data'}`" in text
 
 
+def test_the_rows_a_recipe_borrows_are_read_from_the_lenders_folders(tmp_path):
+    """Table 4's recipe borrows Table 3's none and BC rows (drive.borrows): where Table 3
+    has driven them, the page reads them under Table 4's names with no --row, and says so."""
+    conditions = [(c.town, c.weather) for c in F.composed_recipes("cpu")["table4_data_ablation"].drive.conditions]
+    table4_runs(tmp_path / "table4_data_ablation_cpu", labels=("five hours labels",), step=(7,) * len(conditions),
+                conditions=conditions)
+    t3 = tmp_path / "table3_driving_cpu" / "drive"
+    t3.mkdir(parents=True)
+    for amount, lender in (("no data", "none"), ("50 h data", "bc")):
+        (tmp_path / "table4_data_ablation_cpu" / "drive" / f"five hours labels, {amount}").rename(t3 / lender)
+        for p in (t3 / lender).rglob("results.json"):
+            p.write_text(p.read_text().replace(f"five hours labels, {amount}", lender))
+    text = F.write(tmp_path, "cpu", tmp_path / "findings.md", None)
+    borrowed = F.recipe_borrowed(tmp_path, "cpu", F.composed_recipes("cpu"))
+    assert borrowed == [("supp_bc_driving_vs_pretraining", "bc", t3 / "bc"),  # the supplement's BC row too
+                        ("table4_data_ablation", "five hours labels, no data", t3 / "none"),
+                        ("table4_data_ablation", "five hours labels, 50 h data", t3 / "bc")]
+    (found,) = [f for f in F.findings(tmp_path, "cpu", None, borrowed) if f.key == "e"]
+    assert {o for c, o in judged(found) if "five hours" in c.metric} == {"for"}
+    assert f"table4_data_ablation's \"five hours labels, 50 h data\" from `{t3 / 'bc'}`" in text
+
+
 @pytest.mark.parametrize("spec", ["table4_data_ablation", "table4_data_ablation:bc"])
 def test_a_malformed_borrowed_row_is_refused_naming_it(spec):
     with pytest.raises(ConfigError, match=re.escape(f"--row '{spec}': expected EXPERIMENT:LABEL=FOLDER")):
