@@ -94,9 +94,12 @@ def _progress_flag(p: argparse.ArgumentParser) -> None:
 
 
 def _findings(args) -> None:
+    from arl.experiment.borrow import borrowed_runs
     from arl.report.findings import borrowed_row, write
 
-    borrowed = [borrowed_row(spec) for spec in args.row]
+    given = [borrowed_row(spec) for spec in args.row]
+    # the rows the recipes borrow (drive.borrows), read from their lenders' folders, then --row's
+    borrowed = [*borrowed_runs(args.experiments, args.scale), *given]
     print(write(args.experiments, args.scale, args.out, args.ground_truth, borrowed), end="")
 
 

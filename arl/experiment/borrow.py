@@ -43,10 +43,24 @@ def lent_rows(cfg, ours: dict[str, ProbeRow]) -> dict[str, ProbeRow]:
     return lent
 
 
-def borrowed_folders(cfg) -> dict[str, Path]:
-    """This experiment's borrowed rows, by its name for them -> the lender's drive folder
-    (what ``arl findings`` reads for them)."""
-    return {name: row.driven() for name, row in lent_rows(cfg, planned_rows(cfg)).items()}
+def borrowed_runs(experiments: Path, scale: str, recipes: dict | None = None) -> list[tuple[str, str, Path]]:
+    """(experiment, row, folder) of each row a recipe (``recipes``, name -> config; default
+    every recipe at ``scale``) borrows whose lender has driven it under ``experiments``,
+    the folders laid out as arl-experiment lays them: what ``arl findings`` reads for them."""
+    from arl.experiment.run import check_recipe
+    from arl.report.findings import composed_recipes
+
+    found = []
+    for name, cfg in (_composed(composed_recipes, scale) if recipes is None else recipes).items():
+        if not (cfg.get("drive") and cfg.drive.get("borrows")):
+            continue
+        cfg = copy.deepcopy(cfg)
+        with open_dict(cfg):
+            cfg.out_dir = str(Path(experiments) / f"{name}_{scale}")
+        cfg = check_recipe(cfg)
+        found += [(name, row, lent.driven()) for row, lent in lent_rows(cfg, planned_rows(cfg)).items()
+                  if lent.driven().is_dir()]
+    return found
 
 
 def planned_rows(cfg) -> dict[str, ProbeRow]:

@@ -10,7 +10,6 @@ module reads the run folders and writes the page.
 
 from __future__ import annotations
 
-import copy
 import csv
 import functools
 import json
@@ -18,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import List
 
-from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
+from omegaconf import MISSING, DictConfig, OmegaConf
 
 from arl.config import ConfigError, conf_dir
 from arl.report.claims import Finding, Runs, check, finding, recipes_read, stage_of
@@ -146,25 +145,6 @@ def _borrow(rows: dict, label: str, folder: Path, stage: str) -> None:
     rows[label] = next(iter(found.values()))
 
 
-def recipe_borrowed(experiments: Path, scale: str, recipes: dict[str, DictConfig]) -> list[tuple[str, str, Path]]:
-    """(experiment, row, folder) of each row a recipe borrows (``drive.borrows``) whose
-    lender has driven it under ``experiments``: the rows ``--row`` would name by hand."""
-    from arl.experiment.borrow import borrowed_folders
-    from arl.experiment.run import check_recipe
-
-    found = []
-    for name, cfg in recipes.items():
-        if not (cfg.get("drive") and cfg.drive.get("borrows")):
-            continue
-        cfg = copy.deepcopy(cfg)
-        with open_dict(cfg):
-            cfg.out_dir = str(Path(experiments) / f"{name}_{scale}")
-        for row, folder in borrowed_folders(check_recipe(cfg)).items():
-            if folder.is_dir():
-                found.append((name, row, folder))
-    return found
-
-
 def findings(experiments: Path, scale: str, ground_truth: Path | None,
              borrowed: list[tuple[str, str, Path]] = (), recipes: dict[str, DictConfig] | None = None) -> list[Finding]:
     """Every claim the recipes declare (``recipes``: name -> config; default every recipe
@@ -236,8 +216,6 @@ def to_markdown(items: list[Finding], scale: str, source: str = "") -> str:
 
 def write(experiments: Path, scale: str, out: Path, ground_truth: Path | None = None,
           borrowed: list[tuple[str, str, Path]] = (), recipes: dict[str, DictConfig] | None = None) -> str:
-    recipes = composed_recipes(scale) if recipes is None else recipes
-    borrowed = [*recipe_borrowed(experiments, scale, recipes), *borrowed]  # what the recipes say, then --row
     text = to_markdown(findings(experiments, scale, ground_truth, borrowed, recipes), scale,
                        sources(experiments, ground_truth, borrowed))
     Path(out).write_text(text)

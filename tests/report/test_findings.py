@@ -351,8 +351,12 @@ def test_the_rows_a_recipe_borrows_are_read_from_the_lenders_folders(tmp_path):
         (tmp_path / "table4_data_ablation_cpu" / "drive" / f"five hours labels, {amount}").rename(t3 / lender)
         for p in (t3 / lender).rglob("results.json"):
             p.write_text(p.read_text().replace(f"five hours labels, {amount}", lender))
-    text = F.write(tmp_path, "cpu", tmp_path / "findings.md", None)
-    borrowed = F.recipe_borrowed(tmp_path, "cpu", F.composed_recipes("cpu"))
+    from arl.cli.main import main
+    from arl.experiment.borrow import borrowed_runs
+
+    main(["findings", "--experiments", str(tmp_path), "--scale", "cpu", "--out", str(tmp_path / "findings.md")])
+    text = (tmp_path / "findings.md").read_text()
+    borrowed = borrowed_runs(tmp_path, "cpu")
     assert borrowed == [("supp_bc_driving_vs_pretraining", "bc", t3 / "bc"),  # the supplement's BC row too
                         ("table4_data_ablation", "five hours labels, no data", t3 / "none"),
                         ("table4_data_ablation", "five hours labels, 50 h data", t3 / "bc")]
