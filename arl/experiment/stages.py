@@ -192,10 +192,11 @@ class ProbeRow(NamedTuple):
         return self.folder.parent.parent / "drive" / _folder_name(self.label)
 
 
-def _lender(name: str, row) -> str:
+def _lender(cfg, row) -> str:
     """What a borrowed row's stage names add (a ProbeRow's or Agent's folder is
     <experiment>/probe/NAME or <experiment>/drive/NAME): " (table3_driving_cpu's)"."""
-    return "" if row.label == name else f" ({row.folder.parent.parent.name}'s)"
+    experiment = row.folder.parent.parent
+    return "" if experiment == Path(cfg.out_dir) else f" ({experiment.name}'s)"
 
 
 def probe_rows(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], test: Path) -> dict[str, ProbeRow]:
@@ -227,13 +228,13 @@ def probe(cfg, encoders: dict[str, dict[int, Path]], labelled: dict[str, Path], 
     the same commands, by this experiment's row name, run (once) in that one's folders."""
     several = len(pretrain_seeds(cfg)) > 1
     rows = {name: (lent or {}).get(name, row) for name, row in probe_rows(cfg, encoders, labelled, test).items()}
-    for name, row in rows.items():
+    for row in rows.values():
         for encoder_seed, args in row.commands.items():
             folder = probe_folder(cfg, row.folder.name, encoder_seed, row.folder.parent)
             seeds = [x for x in probe_seeds(cfg) if not (folder / f"seed{x}" / "metrics.json").exists()]
             if not seeds:
                 continue
-            run(f"probe {row.label}" + (f" encoder seed {encoder_seed}" if several else "") + _lender(name, row), [
+            run(f"probe {row.label}" + (f" encoder seed {encoder_seed}" if several else "") + _lender(cfg, row), [
                 "arl-probe", "-m", f"seed={','.join(map(str, seeds))}", *args, f"label={_hydra_string(row.base)}",
                 f"out_dir={folder}", "hydra.sweep.subdir=seed${seed}", "progress=true", *_launcher(cfg)])
     return rows
@@ -297,7 +298,7 @@ def drive(cfg, encoders: dict[str, dict[int, Path]], probes: dict[str, ProbeRow]
             if not missing:
                 continue
             seed = "" if agent.seed is None else f" encoder seed {agent.seed}"
-            run(f"drive {agent.label}{seed} {cond.town} {cond.weather}" + _lender(agent.row, agent), [
+            run(f"drive {agent.label}{seed} {cond.town} {cond.weather}" + _lender(cfg, agent), [
                 "arl-drive", "-m", f"traffic={','.join(missing)}", *agent.args,
                 *drive_args(cfg, cond.town, cond.weather), f"label={_hydra_string(agent.label)}", f"out_dir={folder}",
                 "hydra.sweep.subdir=${traffic}", "progress=true", *_launcher(cfg)])

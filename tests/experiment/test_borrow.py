@@ -39,6 +39,9 @@ def test_table4_runs_the_rows_of_table3s_commands_in_table3s_folders(tmp_path):
             assert len(lent) == (3 if tool == "arl-probe" else 9)
             assert {_value(args, "label") for args in lent} == {lender}
             assert sorted(lent) == sorted(_in(three, tool, tmp_path / "table3_driving_cpu" / tool[4:] / lender))
+    lender = str(tmp_path / "table3_driving_cpu")
+    lent = [name for name, args in four if args[0] in ("arl-probe", "arl-drive") and lender in _value(args, "out_dir")]
+    assert lent and all(name.endswith(" (table3_driving_cpu's)") for name in lent)  # its stages say whose
     own = tmp_path / "table4_data_ablation_cpu"
     assert not _in(four, "arl-probe", own / "probe" / "five_hours_labels_no_data")
     assert len(_in(four, "arl-probe", own / "probe" / "half_hour_labels_no_data")) == 3
@@ -48,6 +51,16 @@ def test_table4_runs_the_rows_of_table3s_commands_in_table3s_folders(tmp_path):
     assert len(names) == len(runs) == 8
     assert names[str(tmp_path / "table3_driving_cpu" / "drive" / "bc")] == "five hours labels, 50 h data"
     assert names[str(own / "drive" / "half_hour_labels_5_h_data")] == ""
+
+
+def test_a_row_of_the_lenders_own_name_is_borrowed_and_its_stages_say_so(tmp_path):
+    """The BC-driving supplement's BC row is Table 3's, named alike: no label to give, but
+    its stages run in Table 3's folders and say so."""
+    supp = _planned("supp_bc_driving_vs_pretraining", tmp_path)
+    probes = [(name, args) for name, args in supp if args[0] == "arl-probe"]
+    assert len(probes) == 3 and all(_value(args, "out_dir").startswith(str(tmp_path / "table3_driving_cpu/probe/bc/"))
+                                    and name.endswith(" (table3_driving_cpu's)") for name, args in probes)
+    assert not any(a.startswith("labels=") for _, args in supp for a in args)
 
 
 def test_a_row_is_borrowed_only_where_its_commands_are_the_lenders(tmp_path):
