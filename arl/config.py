@@ -39,6 +39,18 @@ def conf_dir() -> str:
     raise ConfigError(f"arl's config folder is missing (looked in {here / 'conf'} and {here.parent / 'conf'})")
 
 
+def _absolute(path: str) -> str:
+    return str(Path(path).absolute())
+
+
+# ``${arl.abspath:PATH}``: a path made absolute against the working folder. Hydra joins a
+# multirun job's folder as sweep.dir/subdir, so a subdir that is an absolute out_dir makes
+# each job's folder its own out_dir whichever folder the sweep's record goes to
+# (conf/reproduce.yaml: an experiment is its folder, also in a sweep over recipes).
+if not OmegaConf.has_resolver("arl.abspath"):
+    OmegaConf.register_new_resolver("arl.abspath", _absolute)
+
+
 def accepted_parameters(cls) -> set[str] | None:
     """Keyword parameters of ``cls`` along its MRO while constructors pass ``**kwargs`` up."""
     names: set[str] = set()

@@ -19,6 +19,10 @@ drive: null           # {traffic: [...], conditions: [{town, weather}], end_to_e
 report:
   dir: ${out_dir}/report
 out_dir: runs/experiments/${name}_${scale.name}
+hydra:                # a sweep (-m recipe=a,b) runs each experiment in its own out_dir, as alone;
+  sweep:              # the sweep's record (multirun.yaml) goes to sweep.dir
+    dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${arl.abspath:${out_dir}}
 dataset_dir: data     # the folder of the dataset folders, shared between experiments
 pretrain_dir: runs/pretrain  # and so are encoders: same data and training arguments, same folder
 launcher: basic       # or joblib, submitit_slurm, ... (hydra/launcher of the sweeps)

@@ -5,10 +5,12 @@ app: an app run would create the experiment folder, its ``.hydra/`` and a log fi
 and the status must leave the folder as it is.
 """
 
+import itertools
 import sys
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
 from omegaconf import OmegaConf
 
@@ -22,10 +24,29 @@ _app = stage_main("reproduce", "arl.experiment.run:run", "arl.schema.experiment:
 
 def _status(argv: list[str]) -> None:
     with friendly_errors():
-        cfg = _compose(argv)
-        if not any(arg.lstrip("+").startswith("scale=") for arg in argv):
-            cfg = _scale_of_folder(argv, cfg)
-        run(cfg, Path(cfg.out_dir))
+        for job in _jobs(argv):
+            cfg = _compose(job)
+            if not any(arg.lstrip("+").startswith("scale=") for arg in job):
+                cfg = _scale_of_folder(job, cfg)
+            run(cfg, Path(cfg.out_dir))
+
+
+def _jobs(argv: list[str]) -> list[list[str]]:
+    """The command lines of a sweep's jobs (``-m recipe=a,b``: one status per experiment),
+    or the command line itself when it is no sweep."""
+    if not {"-m", "--multirun"} & set(argv):
+        return [argv]
+    parser, overrides = OverridesParser.create(), []
+    for arg in argv:
+        if arg in ("-m", "--multirun"):
+            continue
+        try:
+            overrides += parser.parse_overrides([arg])
+        except HydraException as exc:
+            raise ConfigError(f"{arg}: {str(exc).strip().splitlines()[0]}") from None
+    choices = [[f"{o.get_key_element()}={value}" for value in o.sweep_string_iterator()]
+               if o.is_sweep_override() else [o.input_line] for o in overrides]
+    return [list(job) for job in itertools.product(*choices)]
 
 
 def _compose(argv: list[str]):

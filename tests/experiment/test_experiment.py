@@ -47,6 +47,26 @@ def test_experiments_share_identical_pretraining(tmp_path):
 
 
 @pytest.mark.cli
+def test_a_sweep_over_recipes_runs_each_experiment_in_its_own_folder(tmp_path):
+    """Hydra's default would put the jobs in numbered folders below the first recipe's
+    folder: their logs and summary.json apart from the stages' results."""
+    run_cli("arl-experiment", "-m", "recipe=quickstart,table1_linear_probe", "dry_run=true",
+            "out_dir=exp/${name}", "dataset_dir=data", f"hydra.sweep.dir={tmp_path / 'sweep'}", cwd=tmp_path)
+    for name in ("quickstart", "table1_linear_probe"):
+        assert sorted(p.name for p in (tmp_path / "exp" / name).iterdir()) == \
+            [".hydra", "commands.log", "config.yaml", "experiment.log"]
+        assert f"out_dir=exp/{name}/probe/" in (tmp_path / "exp" / name / "commands.log").read_text()
+    assert sorted(p.name for p in (tmp_path / "exp").iterdir()) == ["quickstart", "table1_linear_probe"]
+    assert [p.name for p in (tmp_path / "sweep").iterdir()] == ["multirun.yaml"]
+    status = run_cli("arl-experiment", "-m", "recipe=quickstart,table1_linear_probe", "status=true",
+                     "out_dir=exp/${name}", "dataset_dir=data", cwd=tmp_path).stdout
+    assert [line.split(" in ")[-1] for line in status.splitlines() if " scale, in " in line] == \
+        ["exp/quickstart", "exp/table1_linear_probe"]
+    bad = run_cli("arl-experiment", "-m", "recipe=quickstart,[", "status=true", check=False)
+    assert bad.returncode == 2 and bad.stderr.startswith("error: recipe=quickstart,[: mismatched input")
+
+
+@pytest.mark.cli
 def test_experiment_keys_are_strict(tmp_path):
     proc = run_cli("arl-experiment", "recipe=quickstart", "dry_run=true", f"out_dir={tmp_path}",
                    "+pretrian=[]", check=False)
