@@ -188,14 +188,19 @@ class ProbeRow(NamedTuple):
     commands: dict  # encoder seed -> its arl-probe arguments less the seeds, label and folder
 
     def driven(self) -> Path:
-        """The folder of the row's drives: ``<experiment>/drive/NAME`` beside its ``probe/NAME``."""
-        return self.folder.parent.parent / "drive" / _folder_name(self.label)
+        """The folder of the row's drives, beside its probe folder."""
+        return experiment_of(self.folder) / "drive" / _folder_name(self.label)
+
+
+def experiment_of(row_folder: Path) -> Path:
+    """The experiment folder of a row's folder, ``<experiment>/probe/NAME`` or
+    ``<experiment>/drive/NAME``: a borrowed row's is its lender's."""
+    return row_folder.parent.parent
 
 
 def _lender(cfg, row) -> str:
-    """What a borrowed row's stage names add (a ProbeRow's or Agent's folder is
-    <experiment>/probe/NAME or <experiment>/drive/NAME): " (table3_driving_cpu's)"."""
-    experiment = row.folder.parent.parent
+    """What a borrowed row's (ProbeRow's or Agent's) stage names add: " (table3_driving_cpu's)"."""
+    experiment = experiment_of(row.folder)
     return "" if experiment == Path(cfg.out_dir) else f" ({experiment.name}'s)"
 
 
