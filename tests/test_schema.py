@@ -81,6 +81,11 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
     ("train", ["objective=inverse", "objective.action_weights=5"], "objective.action_weights: must be 3 numbers "
                                                                    ">= 0, not all 0 (steer, throttle, brake), not 5"),
     ("train", ["objective.lr=0"], "objective.lr: must be a number > 0, not 0"),
+    ("train", ["objective.dropout=1.5"], "objective.dropout: must be a number in 0..1, not 1.5"),
+    ("train", ["+objective.weight_decay=-1"], "objective.weight_decay: must be a number >= 0, not -1"),
+    ("train", ["objective.lr_milestones=[-5]"], "objective.lr_milestones: must be steps >= 1, not [-5]"),
+    ("train", ["objective=stdim", "objective.stage=nope"], "objective.stage: encoder has no stage 'nope'; "
+                                                             "stages: layer1, layer2, layer3, layer4"),
     # values the town or the benchmark judge
     ("drive", ["routes=0"], "routes: must be 1..25, not 0"),
     ("drive", ["route=25"], "route: town01 has routes 0..24, not 25"),

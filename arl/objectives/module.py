@@ -28,7 +28,8 @@ def check_action_weights(weights) -> tuple[float, ...]:
 
 
 def check_share(name: str, weight) -> float:
-    """A loss's mixing weight ``objective.<name>`` (``(1 - w) * a + w * b``): a number in 0..1."""
+    """``objective.<name>``, a number in 0..1: a loss's mixing weight (``(1 - w) * a + w * b``)
+    or a dropout probability."""
     if not (_number(weight) and 0 <= weight <= 1):
         raise ConfigError(f"objective.{name}: must be a number in 0..1, not {weight!r}")
     return float(weight)
@@ -53,6 +54,11 @@ class Objective(L.LightningModule):
             raise ConfigError(f"objective.lr: must be a number > 0, not {lr!r}")
         if not (_number(lr_gamma) and 0 < lr_gamma <= 1):
             raise ConfigError(f"objective.lr_gamma: must be a number in (0, 1], not {lr_gamma!r}")
+        if not (_number(weight_decay) and weight_decay >= 0):
+            raise ConfigError(f"objective.weight_decay: must be a number >= 0, not {weight_decay!r}")
+        if not all(isinstance(m, int) and not isinstance(m, bool) and m >= 1 for m in lr_milestones):
+            # a milestone below 1 is never reached: the schedule would silently not decay
+            raise ConfigError(f"objective.lr_milestones: must be steps >= 1, not {list(lr_milestones)!r}")
         self.encoder = encoder
         self.lr, self.lr_milestones, self.lr_gamma, self.weight_decay = lr, list(lr_milestones), lr_gamma, weight_decay
         self._interval, self._interval_sums = None, {}  # log_losses' means since the last logged step

@@ -13,6 +13,7 @@ class BehaviourCloning(Objective):
     def __init__(self, encoder, action_weights=(0.5, 0.45, 0.05), speed_weight: float = 0.05,
                  dropout: float = 0.5, **optim):
         super().__init__(encoder, **optim)
+        dropout = check_share("dropout", dropout)
         self.action_head = mlp(encoder.out_dim, 256, 256, 3, dropout_before_last=dropout)
         self.speed_head = mlp(encoder.image_dim, 256, 256, 1, dropout_before_last=dropout)
         self.loss = BCLoss(check_action_weights(action_weights), check_share("speed_weight", speed_weight))

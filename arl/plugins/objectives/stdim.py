@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from torch import nn
 
+from arl.config import ConfigError
 from arl.nn.losses import STDIMLoss
 from arl.objectives.module import Objective
 
@@ -18,7 +19,7 @@ class STDIM(Objective):
         stages = encoder.stage_channels()
         self.stage = stage or next(reversed(stages))
         if self.stage not in stages:
-            raise ValueError(f"objective.stage: encoder has no stage '{self.stage}'; stages: {', '.join(stages)}")
+            raise ConfigError(f"objective.stage: encoder has no stage '{self.stage}'; stages: {', '.join(stages)}")
         channels = stages[self.stage]
         self.global_proj = nn.Linear(encoder.out_dim, channels)
         self.local_proj = nn.Linear(channels, channels)
