@@ -81,6 +81,8 @@ RUNS = {"train": "arl.train.run", "probe": "arl.probe.run", "drive": "arl.drive.
     ("train", ["objective=inverse", "objective.action_weights=5"], "objective.action_weights: must be 3 numbers "
                                                                    ">= 0, not all 0 (steer, throttle, brake), not 5"),
     ("train", ["objective.lr=0"], "objective.lr: must be a number > 0, not 0"),
+    ("train", ["encoder=tiny", "encoder.width=0"], "encoder.width: must be a whole number >= 1, not 0"),
+    ("train", ["encoder.measurement_dim=0"], "encoder.measurement_dim: must be a whole number >= 1, not 0"),
     ("train", ["objective.dropout=1.5"], "objective.dropout: must be a number in 0..1, not 1.5"),
     ("train", ["+objective.weight_decay=-1"], "objective.weight_decay: must be a number >= 0, not -1"),
     ("train", ["objective.lr_milestones=[-5]"], "objective.lr_milestones: must be steps >= 1, not [-5]"),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from arl.config import ConfigError
 from arl.words import COMMANDS
 
 SPEED_SCALE = 12.0  # m/s; the original divided the forward speed by 12
@@ -29,12 +30,22 @@ def mlp(*sizes: int, dropout_before_last: float = 0.0) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+def check_size(key: str, value) -> int:
+    """``encoder.<key>``, a layer's width: a whole number >= 1 (0 builds empty layers that
+    fail only at the first forward pass, after the run folder is made)."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(f"encoder.{key}: must be a whole number >= 1, not {value!r}")
+    return value
+
+
 class Encoder(nn.Module):
     """Base of all encoders: subclasses set ``self.trunk`` (image -> [B, image_dim])."""
 
     out_dim = 512
 
     def __init__(self, image_dim: int, out_dim: int = 512, measurement_dim: int = 128):
+        for key, value in (("out_dim", out_dim), ("measurement_dim", measurement_dim)):
+            check_size(key, value)
         super().__init__()
         self.out_dim = out_dim
         self.image_dim = image_dim

@@ -6,7 +6,7 @@ import torch
 from torch import nn
 
 from arl.config import ConfigError
-from arl.nn.encoder import Encoder
+from arl.nn.encoder import Encoder, check_size
 
 
 def _block(cin: int, cout: int) -> nn.Sequential:
@@ -28,7 +28,7 @@ class TinyEncoder(Encoder):
                  grid: tuple[int, int] | list[int] = (1, 1)):
         if len(grid) != 2 or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in grid):
             raise ConfigError(f"encoder.grid: must be [rows, columns] of whole numbers >= 1, not {list(grid)}")
-        widths = (width, width * 2, width * 4, width * 8)
+        widths = tuple(check_size("width", width) * k for k in (1, 2, 4, 8))
         self.grid = (int(grid[0]), int(grid[1]))
         super().__init__(image_dim=widths[-1] * self.grid[0] * self.grid[1], out_dim=out_dim,
                          measurement_dim=measurement_dim)
