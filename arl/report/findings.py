@@ -19,6 +19,7 @@ from typing import List
 
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from arl.atomic import write_bytes
 from arl.config import ConfigError, conf_dir
 from arl.report.claims import Finding, Runs, check, finding, recipes_read, stage_of
 from arl.report.driving import encoder_seed, technique
@@ -216,7 +217,19 @@ def to_markdown(items: list[Finding], scale: str, source: str = "") -> str:
 
 def write(experiments: Path, scale: str, out: Path, ground_truth: Path | None = None,
           borrowed: list[tuple[str, str, Path]] = (), recipes: dict[str, DictConfig] | None = None) -> str:
+    """The page, written whole to ``out``; a mistyped folder is refused before it is
+    written, as a page of nothing but "missing" would replace a page of results."""
+    recipes = composed_recipes(scale) if recipes is None else recipes
+    folders = [Path(experiments) / f"{name}_{scale}" for name in recipes]
+    if not Path(experiments).is_dir():
+        raise ConfigError(f"--experiments: {experiments} is not a folder")
+    if not any(folder.is_dir() for folder in folders):
+        example = next(name for name in recipes if claims_of(name, recipes))
+        raise ConfigError(f"--experiments: {experiments} holds no experiment folder of scale {scale} "
+                          f"(such as {example}_{scale})")
+    if ground_truth is not None and not Path(ground_truth).is_dir():
+        raise ConfigError(f"--ground-truth: {ground_truth} is not a folder")
     text = to_markdown(findings(experiments, scale, ground_truth, borrowed, recipes), scale,
                        sources(experiments, ground_truth, borrowed))
-    Path(out).write_text(text)
+    write_bytes(out, text.encode())
     return text

@@ -158,6 +158,8 @@ def write(exp, open_it: bool = False) -> Path:
     exp = Path(exp)
     if not exp.is_dir():
         raise FileNotFoundError(f"{exp}: no such experiment folder")
+    if not ((exp / "config.yaml").is_file() or (exp / "report").is_dir()):
+        raise FileNotFoundError(f"{exp}: not an arl-experiment folder (no config.yaml, no report/)")
     out = exp / "summary.html"
     out.write_text(page(exp))
     if open_it:

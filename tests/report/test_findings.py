@@ -262,9 +262,27 @@ def test_ground_truth_claim_counts_failures(tmp_path):
 
 def test_missing_tables_cannot_tell_and_the_page_is_written(tmp_path):
     out = tmp_path / "findings.md"
-    text = F.write(tmp_path / "none", "cpu", out)
+    (tmp_path / "runs" / "table1_linear_probe_cpu").mkdir(parents=True)  # an experiment that has run nothing yet
+    text = F.write(tmp_path / "runs", "cpu", out)
     assert out.read_text() == text
     assert text.count("| **cannot tell** |") == 7  # claims a-f and h, nothing to test them on
+
+
+@pytest.mark.parametrize("experiments,ground_truth,line", [
+    ("nope", None, "--experiments: {tmp}/nope is not a folder"),
+    (".", None, "--experiments: {tmp} holds no experiment folder of scale cpu "
+                "(such as supp_bc_driving_vs_pretraining_cpu)"),
+    ("runs", "gt", "--ground-truth: {tmp}/gt is not a folder"),
+])
+def test_a_mistyped_folder_is_refused_and_the_page_is_kept(experiments, ground_truth, line, tmp_path):
+    """A page of nothing but "missing" would replace the page of results."""
+    (tmp_path / "runs" / "table3_driving_cpu").mkdir(parents=True)
+    out = tmp_path / "findings.md"
+    out.write_text("the committed page")
+    with pytest.raises(ConfigError) as exc:
+        F.write((tmp_path / experiments).resolve(), "cpu", out, ground_truth and tmp_path / ground_truth)
+    assert str(exc.value) == line.format(tmp=tmp_path)
+    assert out.read_text() == "the committed page"
 
 
 def test_peers_are_judged_on_probes_and_on_driving_per_town(tmp_path):

@@ -93,3 +93,9 @@ def test_the_page_renders_in_a_headless_browser_with_its_tables_and_pictures(tmp
     (exp / "attention.png").unlink()
     loaded = re.search(r'data-loaded="(\d+)" data-total="(\d+)"', rendered(exp / "summary.html", tmp_path))
     assert loaded.groups() == ("3", "4")
+
+
+def test_a_folder_that_is_no_experiment_is_refused_and_left_as_it_was(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"^.*: not an arl-experiment folder \(no config.yaml, no report/\)$"):
+        write(tmp_path)
+    assert list(tmp_path.iterdir()) == []
