@@ -114,6 +114,5 @@ def test_arl_train_composes_an_override_file():
 @pytest.mark.cli
 def test_an_unknown_override_file_is_named_with_the_existing_ones():
     proc = run_cli("arl-train", "experiment=paper_bcc", "data.train=DATA", check=False)
-    assert proc.returncode != 0
-    assert "Could not find 'experiment/paper_bcc'" in proc.stderr
-    assert all(name in proc.stderr for name in OVERRIDE_FILES)
+    assert proc.returncode == 2
+    assert proc.stderr == f"error: experiment: 'paper_bcc' is not one of {', '.join(sorted(OVERRIDE_FILES))}\n"

@@ -66,6 +66,27 @@ def test_the_command_line_gets_one_line_and_no_run_folder(frames_data, tmp_path,
     assert not any((tmp_path / "runs").iterdir())
 
 
+@pytest.mark.cli
+@pytest.mark.parametrize("flags,override", [([], "objective=bogus"), (["-m"], "objective=bc,bogus")])
+def test_an_option_no_group_has_is_one_line_listing_the_options_and_leaves_no_folder(tmp_path, flags, override):
+    """Hydra's own message is 15 lines (the options one per line, its config search path)
+    and exit status 1; a sweep's folder, which Hydra makes before it composes the jobs, goes."""
+    from arl.testing.compose import group_options
+
+    proc = run_cli("arl-train", *flags, "data.train=DATA", f"out_dir={tmp_path / 'runs/a'}", override, check=False)
+    assert proc.returncode == 2
+    assert proc.stderr == f"error: objective: 'bogus' is not one of {', '.join(sorted(group_options('objective')))}\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.cli
+def test_an_override_hydra_cannot_parse_is_one_line_naming_it_and_hydra_full_error_keeps_the_traceback():
+    proc = run_cli("arl-drive", "weather=[train", check=False)
+    assert proc.returncode == 2 and proc.stderr.startswith("error: weather=[train: ") and proc.stderr.count("\n") == 1
+    full = run_cli("arl-drive", "weather=[train", env={"HYDRA_FULL_ERROR": "1"}, check=False)
+    assert full.returncode == 1 and "Traceback (most recent call last)" in full.stderr
+
+
 def test_a_constructor_refusing_its_values_is_one_line_naming_the_section(frames_data, tmp_path):
     """One that only its constructor judges (the routes of the driving callback), before config.yaml."""
     from arl.train.run import run

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import copy
 import importlib
+import os
 import shutil
+import sys
 from pathlib import Path
 from typing import Any, Callable
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.errors import HydraException, MissingConfigException, OverrideParseException
 from hydra.types import RunMode
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra.core.override_parser.types import OverrideType
@@ -58,6 +61,8 @@ HYDRA_SUBDIR = ".hydra"
 #: the nearest folder above the run folder that existed before Hydra made it: a run that
 #: a user error stops takes away what it made below (default out_dir: ``runs/STAGE/``)
 _existing: list[Path] = []
+#: a sweep's folder, which Hydra makes before it composes the jobs
+_sweep: list[Path] = []
 
 
 class RunFolder(Callback):
@@ -70,6 +75,7 @@ class RunFolder(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         _existing[:] = [check_run_folder(config.hydra.sweep.dir)]
+        _sweep[:] = [Path(config.hydra.sweep.dir).resolve()]
 
     def on_job_start(self, config: DictConfig, **kwargs: Any) -> None:
         task = copy.deepcopy(config)
@@ -105,12 +111,20 @@ def forget_run_folder(run_dir: Path) -> None:
             shutil.rmtree(path, ignore_errors=True)
         else:
             path.unlink(missing_ok=True)
-    folder, cwd = run_dir.resolve(), Path.cwd().resolve()
-    stop = _existing[0].resolve() if _existing else folder.parent
     sweep = Path(hydra_cfg.sweep.dir).resolve() if hydra_cfg.mode == RunMode.MULTIRUN else None
-    while folder != cwd and folder != stop and folder.is_relative_to(stop):
+    _forget_made_folders(run_dir, sweep)
+
+
+def _forget_made_folders(folder: Path, sweep: Path | None) -> None:
+    """The empty folders from ``folder`` up that the run made, the sweep's among them
+    (with the multirun.yaml Hydra wrote into it before any job, when that is all it holds)."""
+    folder, cwd = folder.resolve(), Path.cwd().resolve()
+    stop = _existing[0].resolve() if _existing else folder.parent
+    while True:
         if folder == sweep and [p.name for p in folder.iterdir()] == ["multirun.yaml"]:
             (folder / "multirun.yaml").unlink()  # Hydra's record of the sweep, written before any job
+        if folder in (cwd, stop) or not folder.is_relative_to(stop):  # there before the run
+            return
         try:
             folder.rmdir()
         except OSError:  # not empty: another run's, or this one wrote there
@@ -133,10 +147,49 @@ def stage_main(config_name: str, target: str, schema: str) -> Callable[[], None]
 
     @hydra.main(version_base="1.3", config_path=conf_dir(), config_name=config_name)
     def _app(cfg: DictConfig) -> None:
+        if _raising:  # composed: the stage's own errors, and its child processes, as the user set them
+            os.environ.pop(_RAISES, None)
         quiet()
         run_dir = Path(HydraConfig.get().runtime.output_dir)
         with friendly_errors(on_error=lambda: forget_run_folder(run_dir)):
             typed(cfg, _attribute(schema))
             _attribute(target)(cfg, run_dir)
 
-    return _app
+    def main() -> None:
+        global _raising
+        if _RAISES in os.environ:  # the user asked for Hydra's whole traceback
+            return _app()
+        # Hydra then raises what stops its composition here, instead of printing it over
+        # several lines (an unknown option: the group's options one per line, and its
+        # config search path) and exiting 1
+        os.environ[_RAISES], _raising = "1", True
+        try:
+            _app()
+        except HydraException as exc:
+            if _sweep:  # a job of the sweep that cannot be composed: it made nothing but the sweep's folder
+                _forget_made_folders(_sweep[0], _sweep[0])
+            print(f"error: {composition_error(exc)}", file=sys.stderr)
+            raise SystemExit(2) from None
+        finally:
+            if _raising:
+                os.environ.pop(_RAISES, None)
+                _raising = False
+
+    return main
+
+
+_RAISES = "HYDRA_FULL_ERROR"
+#: whether main() set _RAISES, to be taken back once the config is composed
+_raising = False
+
+
+def composition_error(exc: HydraException) -> str:
+    """A command line Hydra cannot compose, in one line: an option a config group lacks
+    as arl's other unknown values read (``objective: 'bogus' is not one of aco, bc, ...``),
+    anything else Hydra's message on one line."""
+    if isinstance(exc, MissingConfigException) and exc.options and exc.missing_cfg_file:
+        group, _, option = exc.missing_cfg_file.rpartition("/")
+        return f"{group}: '{option}' is not one of {', '.join(exc.options)}"
+    lines = [line.strip() for line in str(exc).splitlines()]
+    text = " ".join(line for line in lines if line and not line.startswith("See https://hydra.cc"))
+    return f"{exc.override}: {text}" if isinstance(exc, OverrideParseException) else text

@@ -14,7 +14,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
 from omegaconf import OmegaConf
 
-from arl.cli.app import stage_main
+from arl.cli.app import composition_error, stage_main
 from arl.cli.errors import friendly_errors
 from arl.config import ConfigError, conf_dir
 from arl.experiment.run import run
@@ -54,7 +54,7 @@ def _compose(argv: list[str]):
         with initialize_config_dir(config_dir=conf_dir(), version_base="1.3"):
             return compose("reproduce", overrides=argv)
     except HydraException as exc:
-        raise ConfigError(str(exc).strip().splitlines()[0]) from None
+        raise ConfigError(composition_error(exc)) from None
 
 
 def _scale_of_folder(argv: list[str], default):

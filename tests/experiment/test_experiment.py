@@ -158,11 +158,11 @@ def test_a_failing_stage_shows_its_last_lines_and_its_log(tmp_path):
     log = out / "logs" / "pretrain_expert.log"
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines()[-1] == (
-        f"error: stage pretrain expert failed (1): In 'train': Could not find 'trainer/no_such_trainer'  [log: {log}]")
-    assert "[2/6] pretrain expert failed (exit code 1); its last lines:" in proc.stdout
-    assert "Available options in 'trainer':" in proc.stdout  # the tail, not just one line
+        f"error: stage pretrain expert failed (2): trainer: 'no_such_trainer' is not one of cpu, ddp, gpu  "
+        f"[log: {log}]")
+    assert "[2/6] pretrain expert failed (exit code 2); its last lines:" in proc.stdout
     text = log.read_text()
-    assert "arl-train -m objective=none,bc seed=0" in text and "Could not find 'trainer/no_such_trainer'" in text
+    assert "arl-train -m objective=none,bc seed=0" in text and "trainer: 'no_such_trainer' is not one of" in text
     status = _status(*args)
     assert "stopped before the end" in status and "done: 1 stage" in status
     assert "left: 5 stages" in status and "pretrain expert" in status
