@@ -87,6 +87,17 @@ def test_an_override_hydra_cannot_parse_is_one_line_naming_it_and_hydra_full_err
     assert full.returncode == 1 and "Traceback (most recent call last)" in full.stderr
 
 
+@pytest.mark.cli
+def test_a_model_found_missing_after_the_config_is_written_leaves_no_folder(tmp_path):
+    """The driving workers build the agent, so its model file is looked at once the stage
+    has written its config.yaml: that goes with the folder."""
+    run = tmp_path / "runs" / "drive"
+    proc = run_cli("arl-drive", "affordances=model", f"model_ckpt={tmp_path / 'nope'}", "workers=1", "routes=1",
+                   f"out_dir={run}", check=False)
+    assert proc.returncode == 2 and proc.stderr.startswith(f"error: {tmp_path / 'nope'}: not an arl-probe run")
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_constructor_refusing_its_values_is_one_line_naming_the_section(frames_data, tmp_path):
     """One that only its constructor judges (the routes of the driving callback), before config.yaml."""
     from arl.train.run import run

@@ -98,11 +98,13 @@ class RunFolder(Callback):
 
 
 def forget_run_folder(run_dir: Path) -> None:
-    """A run that a user error stopped before it wrote anything leaves no folder: Hydra's
-    own files in it (``.hydra/``, the job's log) go, the folder if they were all it held,
-    and the empty folders above it that the run made."""
+    """A run that a user error stopped before it wrote a result leaves no folder: Hydra's
+    own files in it (``.hydra/``, the job's log) and the stage's copy of the config go
+    (a model file that is not there is found only once the config is written, in the
+    driving workers), the folder if they were all it held, and the empty folders above
+    it that the run made."""
     hydra_cfg = HydraConfig.get()
-    own = {f"{hydra_cfg.job.name}.log", HYDRA_SUBDIR}
+    own = {f"{hydra_cfg.job.name}.log", HYDRA_SUBDIR, "config.yaml"}
     if not run_dir.is_dir() or not {p.name for p in run_dir.iterdir()} <= own:
         return
     for name in own:
