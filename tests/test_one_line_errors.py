@@ -98,6 +98,23 @@ def test_a_model_found_missing_after_the_config_is_written_leaves_no_folder(tmp_
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("argv,line", [
+    (["attention", "--encoders", "E", "--data", "D", "--frames", "0"],
+     "error: arl attention: argument --frames: must be a whole number >= 1, not '0' (--help shows the usage)"),
+    (["data", "synth", "OUT", "--episodes", "0"],
+     "error: arl data synth: argument --episodes: must be a whole number >= 1, not '0' (--help shows the usage)"),
+    (["data"], "error: arl data: needs a command: synth, check, stats, subset, merge, import-carla "
+               "(--help shows the usage)"),
+    (["data", "stats", "D", "--bogus"], "error: arl: unrecognized arguments: --bogus (--help shows the usage)"),
+])
+def test_a_command_line_argparse_refuses_is_one_line(argv, line, capsys, tmp_path):
+    from arl.cli.main import main
+
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2 and capsys.readouterr().err == line + "\n"
+
+
 def test_a_constructor_refusing_its_values_is_one_line_naming_the_section(frames_data, tmp_path):
     """One that only its constructor judges (the routes of the driving callback), before config.yaml."""
     from arl.train.run import run

@@ -88,6 +88,34 @@ def _attention(args) -> None:
     print(f"wrote {out}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """A command line argparse refuses is one line, as arl's other user errors, rather
+    than the usage (two dozen lines for ``arl bench``) and the error."""
+
+    def error(self, message: str):
+        commands = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
+        if commands and message.startswith("the following arguments are required"):  # a bare "arl" or "arl data"
+            message = f"needs a command: {', '.join(commands[0].choices)}"
+        print(f"error: {self.prog}: {message} (--help shows the usage)", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def count(minimum: int):
+    """An argparse type: a whole number >= ``minimum`` (``--frames 0`` was a matplotlib
+    traceback, ``arl data synth --episodes 0`` an empty dataset)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, not {text!r}")
+        return value
+
+    return parse
+
+
 def _progress_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="a progress bar on stderr (default: when stderr is a terminal)")
@@ -110,7 +138,7 @@ def _summary(args) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="arl", description=__doc__)
+    p = _Parser(prog="arl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
     pl = sub.add_parser("plugins", help="list installed plugins by group (importing none of them)",
@@ -128,7 +156,7 @@ def parser() -> argparse.ArgumentParser:
     att.add_argument("--encoders", nargs="+", required=True, help="RUN/encoder.pt files of arl-train")
     att.add_argument("--data", required=True, help="a dataset folder to take frames from")
     att.add_argument("--out", default="attention.png")
-    att.add_argument("--frames", type=int, default=6)
+    att.add_argument("--frames", type=count(1), default=6)
     att.add_argument("--stage", default="layer3", help="encoder stage (the paper: ResNet's third)")
     att.add_argument("--labels", nargs="+", help="row names (default: the encoders' pre-training)")
     _progress_flag(att)
@@ -154,9 +182,9 @@ def parser() -> argparse.ArgumentParser:
     dsub = data.add_subparsers(dest="data_command", required=True)
     synth = dsub.add_parser("synth", help="write synthetic shards in the dataset format (for trying the pipeline)")
     synth.add_argument("out")
-    synth.add_argument("--episodes", type=int, default=8)
-    synth.add_argument("--frames", type=int, default=200, help="frames per episode")
-    synth.add_argument("--episodes-per-shard", type=int, default=1)
+    synth.add_argument("--episodes", type=count(1), default=8)
+    synth.add_argument("--frames", type=count(1), default=200, help="frames per episode")
+    synth.add_argument("--episodes-per-shard", type=count(1), default=1)
     synth.add_argument("--cameras", nargs="+", default=["central"])
     synth.add_argument("--seed", type=int, default=0)
     synth.set_defaults(func=_data_synth)
@@ -164,12 +192,12 @@ def parser() -> argparse.ArgumentParser:
     check = dsub.add_parser("check", help="validate a dataset folder against the contract and its manifest "
                                           "(and, with --min-*, that a test set can measure every affordance)")
     check.add_argument("data")
-    check.add_argument("--max-per-file", type=int, default=20, help="problem lines shown per file")
-    check.add_argument("--min-positives", type=int, default=0, metavar="N",
+    check.add_argument("--max-per-file", type=count(1), default=20, help="problem lines shown per file")
+    check.add_argument("--min-positives", type=count(0), default=0, metavar="N",
                        help="fail unless every binary affordance has N positive frames")
-    check.add_argument("--min-positive-episodes", type=int, default=0, metavar="K",
+    check.add_argument("--min-positive-episodes", type=count(0), default=0, metavar="K",
                        help="fail unless every binary affordance has positives in K episodes")
-    check.add_argument("--min-regime-frames", type=int, default=0, metavar="M",
+    check.add_argument("--min-regime-frames", type=count(0), default=0, metavar="M",
                        help="fail unless each psi regime (left, straight, right) has M frames")
     _progress_flag(check)
     check.set_defaults(func=_data_check)
@@ -188,7 +216,7 @@ def parser() -> argparse.ArgumentParser:
     size.add_argument("--hours", type=float)
     subset.add_argument("--out", required=True)
     subset.add_argument("--seed", type=int, default=0)
-    subset.add_argument("--window", type=int, default=30, help="frames per clip")
+    subset.add_argument("--window", type=count(1), default=30, help="frames per clip")
     subset.add_argument("--sigma", type=float, help="target std of the angle in rad (default: the data's)")
     subset.add_argument("--oversample", type=float, default=1.0, metavar="F",
                         help="positives of every binary affordance at F times their share of the source "
@@ -210,7 +238,7 @@ def parser() -> argparse.ArgumentParser:
     carla.add_argument("--weather", default="unknown")
     carla.add_argument("--traffic", default="unknown")
     carla.add_argument("--fps", type=float, default=20.0)
-    carla.add_argument("--episodes-per-shard", type=int, default=1)
+    carla.add_argument("--episodes-per-shard", type=count(1), default=1)
     carla.add_argument("--skip-bad", action="store_true", help="warn about and skip bad frames instead of failing")
     _progress_flag(carla)
     carla.set_defaults(func=_data_import_carla)
