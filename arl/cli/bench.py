@@ -11,6 +11,8 @@ import os
 import sys
 from typing import Iterator, TextIO
 
+from arl.cli.errors import count
+
 
 def _loader(args):
     from arl.bench import loader
@@ -97,7 +99,7 @@ def add_parser(sub) -> None:
     bench = sub.add_parser("bench", help="benchmarks; print one JSON object per line",
                            description="Benchmarks: one JSON object per line on stdout, progress on stderr.")
     bench.add_argument("what", choices=list(COMMANDS), help="; ".join(f"{k}: {h}" for k, (_, h) in COMMANDS.items()))
-    bench.add_argument("--repeats", type=int, default=5, help="repeats, or timed windows, to take the median of")
+    bench.add_argument("--repeats", type=count(1), default=5, help="repeats, or timed windows, to take the median of")
     bench.add_argument("--data", help="loader, train: a dataset folder (loader default: synthetic shards)")
     bench.add_argument("--quick", action="store_true", help="drive: skip the full 300-episode benchmark")
     bench.add_argument("--against", metavar="REF", help="drive: only this code's batched and one-at-a-time frames/s "
@@ -105,14 +107,14 @@ def add_parser(sub) -> None:
     bench.add_argument("--encoders", nargs="+", help="train, drive: encoders (default tiny resnet34; train with --data "
                                                       "resnet34; peak: tiny_grid resnet34); pipeline: the encoder "
                                                       "instead of the scale's")
-    bench.add_argument("--steps", type=int, help="train: timed steps (default 30); pipeline: pre-training steps "
+    bench.add_argument("--steps", type=count(1), help="train: timed steps (default 30); pipeline: pre-training steps "
                                                  "(300); peak: steps per timed repeat (default 2, resnet34 1)")
     bench.add_argument("--variants", nargs="*", help="peak: variants of the step to time against it (default: all "
                                                      "for tiny_grid, the cheap ones for resnet34; a bare --variants: "
                                                      "none)")
     bench.add_argument("--workers", nargs="+", help="loader: worker counts to measure; train --data: data.num_workers "
                                                      "(default auto)")
-    bench.add_argument("--batch-size", type=int, help="loader, train --data, pipeline (default 120, the scale's); "
+    bench.add_argument("--batch-size", type=count(1), help="loader, train --data, pipeline (default 120, the scale's); "
                                                        "peak (default 64, resnet34 8)")
     bench.add_argument("--cameras", nargs="+", default=["central", "left", "right"], help="loader, train --data")
     bench.add_argument("--modes", nargs="+", default=["frames", "pairs"], choices=["frames", "pairs"],
@@ -124,16 +126,17 @@ def add_parser(sub) -> None:
                                                        "(default bf16-mixed on a GPU, 32-true on a CPU)")
     bench.add_argument("--compile", nargs="+", default=["false"],
                        help="train --data: compile values (false, true, a mode)")
-    bench.add_argument("--warmup", type=int, default=20, help="train --data: steps before the timed windows")
+    bench.add_argument("--warmup", type=count(0), default=20, help="train --data: steps before the timed windows")
     bench.add_argument("--device", choices=["cuda", "cpu"], help="train: default cuda when there is one")
     bench.add_argument("--out", help="train --data: keep the arl-train run folders here")
     bench.add_argument("--work", help="pipeline: the folder for its data, runs and logs")
     bench.add_argument("--scale", default="paper", help="pipeline: the scale whose settings it runs")
     bench.add_argument("--stages", nargs="+", default=["collect", "train", "probe", "drive"], help="pipeline")
-    for flag, kind in (("--episodes", int), ("--frames", int), ("--test-episodes", int), ("--test-frames", int),
-                       ("--collect-workers", int), ("--linear-steps", int), ("--finetune-steps", int),
-                       ("--labelled-fraction", float), ("--routes", int), ("--max-route-m", float),
-                       ("--max-steps", int), ("--drive-workers", int), ("--trainer", str), ("--loader-workers", int)):
+    n = count(1)
+    for flag, kind in (("--episodes", n), ("--frames", n), ("--test-episodes", n), ("--test-frames", n),
+                       ("--collect-workers", n), ("--linear-steps", n), ("--finetune-steps", n),
+                       ("--labelled-fraction", float), ("--routes", n), ("--max-route-m", float),
+                       ("--max-steps", n), ("--drive-workers", n), ("--trainer", str), ("--loader-workers", count(0))):
         bench.add_argument(flag, type=kind, help="pipeline")
     bench.set_defaults(func=main)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import os
 import sys
@@ -58,3 +59,31 @@ def check_run_folder(folder: str) -> Path:
         print(f"error: out_dir={path}: {probe} is not writable", file=sys.stderr)
         raise SystemExit(2)
     return probe
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """A command line argparse refuses is one line, as arl's other user errors, rather
+    than the usage (two dozen lines for ``arl bench``) and the error."""
+
+    def error(self, message: str):
+        commands = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
+        if commands and message.startswith("the following arguments are required"):  # a bare "arl" or "arl data"
+            message = f"needs a command: {', '.join(commands[0].choices)}"
+        print(f"error: {self.prog}: {message} (--help shows the usage)", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def count(minimum: int):
+    """An argparse type: a whole number >= ``minimum`` (``--frames 0`` was a matplotlib
+    traceback, ``arl data synth --episodes 0`` an empty dataset)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, not {text!r}")
+        return value
+
+    return parse

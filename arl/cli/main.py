@@ -10,7 +10,7 @@ import sys
 import warnings
 
 from arl.cli.bench import add_parser as add_bench_parser
-from arl.cli.errors import friendly_errors
+from arl.cli.errors import OneLineParser, count, friendly_errors
 from arl.cli.quiet import quiet
 
 
@@ -88,34 +88,6 @@ def _attention(args) -> None:
     print(f"wrote {out}")
 
 
-class _Parser(argparse.ArgumentParser):
-    """A command line argparse refuses is one line, as arl's other user errors, rather
-    than the usage (two dozen lines for ``arl bench``) and the error."""
-
-    def error(self, message: str):
-        commands = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
-        if commands and message.startswith("the following arguments are required"):  # a bare "arl" or "arl data"
-            message = f"needs a command: {', '.join(commands[0].choices)}"
-        print(f"error: {self.prog}: {message} (--help shows the usage)", file=sys.stderr)
-        raise SystemExit(2)
-
-
-def count(minimum: int):
-    """An argparse type: a whole number >= ``minimum`` (``--frames 0`` was a matplotlib
-    traceback, ``arl data synth --episodes 0`` an empty dataset)."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = None
-        if value is None or value < minimum:
-            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, not {text!r}")
-        return value
-
-    return parse
-
-
 def _progress_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="a progress bar on stderr (default: when stderr is a terminal)")
@@ -138,7 +110,7 @@ def _summary(args) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="arl", description=__doc__)
+    p = OneLineParser(prog="arl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
     pl = sub.add_parser("plugins", help="list installed plugins by group (importing none of them)",
