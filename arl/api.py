@@ -27,7 +27,9 @@ torch import, and ``from arl.api import Objective`` no simulator.
   ``dataset_samples`` (every sample's meta.json, no image decoded), ``ShardDataModule``,
   ``STANDING_MPS`` (a car slower stands still); probing: ``f1_positive``, ``plugin_config``
   (a plugin's config as the stages compose it); pictures: ``contact_sheet``,
-  ``world_frames``, ``fixture_frames``, ``episode_gif``; ``bar`` (a progress bar on stderr)
+  ``world_frames``, ``fixture_frames``, ``episode_gif``; ``bar`` (a progress bar on stderr);
+  command lines: ``OneLineParser`` (argparse's refusals in one line), ``friendly_errors``
+  (a user error as one line and exit status 2)
 """
 
 from __future__ import annotations
@@ -64,7 +66,7 @@ _WHERE = {
     "f1_positive": "arl.probe.affordance", "plugin_config": "arl.testing.compose",
     "contact_sheet": "arl.sim.render.sheet", "world_frames": "arl.sim.render.sheet",
     "fixture_frames": "arl.sim.render.sheet", "episode_gif": "arl.sim.render.sheet",
-    "bar": "arl.progress",
+    "bar": "arl.progress", "OneLineParser": "arl.cli.errors", "friendly_errors": "arl.cli.errors",
 }
 
 __all__ = sorted(_WHERE)

@@ -7,17 +7,17 @@ Uses the real towns through the world when it imports, else the fixture town.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from arl.api import WEATHERS, contact_sheet, episode_gif, fixture_frames, world_frames  # noqa: E402
+from arl.api import (WEATHERS, OneLineParser, contact_sheet, episode_gif, fixture_frames,  # noqa: E402
+                     friendly_errors, world_frames)
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = OneLineParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="docs/contact_sheet.png")
     ap.add_argument("--gif", default="docs/episode.gif", help="'' to skip")
     ap.add_argument("--towns", nargs="+", default=["town01", "town02"])
@@ -47,4 +47,5 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    with friendly_errors():
+        raise SystemExit(main())

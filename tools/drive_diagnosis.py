@@ -19,7 +19,6 @@ unchanged: which part of a new town's look holds the car. Writes OUT.{md,json}:
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from dataclasses import replace
@@ -27,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arl.api import BINARY_AFFORDANCES as BINARY, STANDING_MPS
+from arl.api import BINARY_AFFORDANCES as BINARY, STANDING_MPS, OneLineParser, friendly_errors
 
 MOVING_MS = 5.0    # the speed told to the model on a standing frame, to ask whether the image alone stops it
 BEFORE_S = 2.0     # a red light crossed: was it predicted in these seconds before the line?
@@ -148,7 +147,7 @@ def to_markdown(rows: list[dict], cmd: str, seconds: float, condition: str) -> s
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = OneLineParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", nargs="+", required=True, help="arl-probe run folders (fine-tuned)")
     ap.add_argument("--conditions", nargs="+", default=["town01/train"], help="TOWN/WEATHER-SET each")
     ap.add_argument("--traffic", default="empty")
@@ -188,4 +187,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with friendly_errors():
+        main()

@@ -14,7 +14,6 @@ writes OUT.json and OUT.md (F1 of the positives per hazard, as arl-probe compute
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from pathlib import Path
@@ -23,7 +22,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from arl.api import BINARY_AFFORDANCES as HAZARDS, ShardDataModule, bar, build_plugin, f1_positive, plugin_config
+from arl.api import (BINARY_AFFORDANCES as HAZARDS, OneLineParser, ShardDataModule, bar, build_plugin, f1_positive,
+                     friendly_errors, plugin_config)
 
 
 def hazard_labels(batch: dict) -> torch.Tensor:
@@ -78,7 +78,7 @@ def test(encoder: nn.Module, head: nn.Module, data: str) -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = OneLineParser(description=__doc__.split("\n")[0])
     ap.add_argument("--train", required=True)
     ap.add_argument("--test", required=True)
     ap.add_argument("--encoders", nargs="+", default=["tiny", "tiny_grid"], help="configs of the encoder group")
@@ -113,4 +113,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with friendly_errors():
+        main()

@@ -20,7 +20,6 @@ and the whole episode), written to docs/results/psi_sensitivity_models.{md,json}
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import time
@@ -28,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from arl.api import (build_agent, controller_config, episode_seed, make_env, registry, route_spec, run_episode,
-                     summarise)
+from arl.api import (OneLineParser, build_agent, controller_config, episode_seed, friendly_errors, make_env, registry,
+                     route_spec, run_episode, summarise)
 
 AffordanceAgent = registry("agents").get("affordances")
 
@@ -132,7 +131,7 @@ def perturbed_driving(town: str, traffic: str, routes: int, max_route_m: float |
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = OneLineParser(description=__doc__.splitlines()[0])
     ap.add_argument("--town", default="town01")
     ap.add_argument("--traffic", default="empty")
     ap.add_argument("--routes", type=int, default=25)
@@ -168,4 +167,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with friendly_errors():
+        main()

@@ -10,11 +10,10 @@ This measures how strong the shortcut is in a set (meta.json only, no image deco
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Iterable
 from pathlib import Path
 
-from arl.api import BINARY_AFFORDANCES, STANDING_MPS, dataset_samples
+from arl.api import BINARY_AFFORDANCES, STANDING_MPS, OneLineParser, dataset_samples, friendly_errors
 
 
 def count(metas: Iterable[dict]) -> dict[str, dict[str, int]]:
@@ -40,7 +39,7 @@ def line(name: str, counts: dict[str, dict[str, int]]) -> str:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = OneLineParser(description=__doc__.splitlines()[0])
     p.add_argument("datasets", nargs="+", help="dataset folders")
     args = p.parse_args()
     print(f"| dataset | with a stop label, standing (< {STANDING_MPS} m/s) | moving | standing, per affordance |")
@@ -50,4 +49,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with friendly_errors():
+        main()

@@ -14,12 +14,11 @@ conf/agent/affordances.yaml.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from pathlib import Path
 
-from arl.api import Condition, run_conditions, summarise
+from arl.api import Condition, OneLineParser, friendly_errors, run_conditions, summarise
 
 BASE = {"name": "affordances", "affordances": "ground_truth", "model_ckpt": None,
         "longitudinal": {"kp": 0.1, "ki": 0.05, "kd": 0.0, "i_limit": 2.0},
@@ -41,7 +40,7 @@ def candidate(lateral: str, target: float, turn: float | None) -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = OneLineParser(description=__doc__.splitlines()[0])
     ap.add_argument("--routes", type=int, default=25)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="docs/results/controller_tuning")
@@ -83,4 +82,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with friendly_errors():
+        main()
