@@ -31,6 +31,11 @@ def find_parts(paths: list[str | Path]) -> list[Path]:
         if not subs:
             raise DatasetError(f"{paths[0]}: no manifest.json here nor in any subfolder")
         return subs
+    seen: dict[Path, Path] = {}
+    for path in paths:  # the same part twice would pass the key and episode checks, its frames twice
+        first = seen.setdefault(path.resolve(), path)
+        if first is not path:
+            raise DatasetError(f"{path}: the same folder as {first}, given twice")
     return paths
 
 

@@ -308,6 +308,9 @@ def test_merge_refuses_duplicates_and_mismatched_parts(tmp_path):
     c = _part(tmp_path / "c", range(5, 6), fps=10.0)
     with pytest.raises(DatasetError, match=r"c/manifest.json: fps 10.0 differs from 20.0"):
         merge_datasets([a, c], tmp_path / "out")
+    (tmp_path / "x").mkdir()
+    with pytest.raises(DatasetError, match=r"^.*/x/\.\./a: the same folder as .*/a, given twice$"):
+        merge_datasets([a, tmp_path / "x" / ".." / "a"], tmp_path / "out")
     assert not (tmp_path / "out").exists()
 
 
