@@ -196,7 +196,8 @@ class Runner:
             errors = [line for line in lines if _ERROR.search(line) and "HYDRA_FULL_ERROR" not in line]
             log.error("[%d/%d] %s failed (exit code %d); its last lines:\n%s", i, total, stage.name, code,
                       "\n".join(f"    {line}" for line in output.tail))
-            raise ConfigError(f"stage {stage.name} failed ({code}): {(errors or lines)[-1]}  [log: {path}]")
+            why = (errors or lines)[-1].removeprefix("error: ")  # a stage's own one line starts so
+            raise ConfigError(f"stage {stage.name} failed ({code}): {why}  [log: {path}]")
         seconds = time.perf_counter() - t0
         summary.stage_done(stage.name, seconds, size)
         return seconds

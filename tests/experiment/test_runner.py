@@ -51,7 +51,7 @@ def test_a_stage_log_holds_its_whole_output_and_a_failure_its_last_lines(tmp_pat
     with pytest.raises(ConfigError) as err:
         runner.run(Summary(tmp_path / "summary.json", CFG, tmp_path / "report"))
     log = tmp_path / "logs" / "probe_ten_labels_bc.log"
-    assert str(err.value) == f"stage probe ten labels, bc failed (4): error: the shard is bad  [log: {log}]"
+    assert str(err.value) == f"stage probe ten labels, bc failed (4): the shard is bad  [log: {log}]"
     text = log.read_text()
     assert f"\n$ {runner.stages[1].line}\n" in text  # the command, as it ran
     assert all(f"line {i}\n" in text for i in range(30)) and "bar 4%" in text and "\r" not in text
