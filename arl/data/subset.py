@@ -179,6 +179,10 @@ def make_subset(src: str | Path, out: str | Path, *, fraction: float | None = No
         raise DatasetError(f"{src}: window must be at least 1 frame, not {window}")
     if not oversample > 0:
         raise DatasetError(f"{src}: oversample must be a factor above 0 (1: positives in proportion), not {oversample}")
+    if fraction is not None and not 0 < fraction <= 1:
+        raise DatasetError(f"{src}: fraction must be in (0, 1], not {fraction}")
+    if hours is not None and not hours > 0:
+        raise DatasetError(f"{src}: hours must be above 0, not {hours}")
     fps = float(manifest.get("fps", 20.0))
     target = round(fraction * manifest["frames"]) if fraction is not None else round(hours * 3600 * fps)
     if not 1 <= target <= manifest["frames"]:

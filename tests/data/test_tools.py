@@ -508,6 +508,11 @@ def test_a_one_percent_subset_holds_positives_of_every_affordance(hazards, tmp_p
     assert _cli("data", "subset", str(hazards), "--fraction", "0.01", "--oversample", "0",
                 "--out", str(tmp_path / "bad")) == 2
     assert "oversample must be a factor above 0" in capsys.readouterr().err
+    for size, line in ((["--fraction", "-1"], "fraction must be in (0, 1], not -1.0"),
+                       (["--hours", "0"], "hours must be above 0, not 0.0")):
+        assert _cli("data", "subset", str(hazards), *size, "--out", str(tmp_path / "bad")) == 2
+        assert capsys.readouterr().err == f"error: {hazards}: {line}\n"
+    assert not (tmp_path / "bad").exists()
 
 
 @pytest.mark.parametrize("tool", ["check", "stats", "subset", "merge", "import-carla"])
