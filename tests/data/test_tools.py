@@ -270,8 +270,10 @@ def test_subset_angle_is_closer_to_gaussian_than_random_windows(skewed, tmp_path
 def test_subset_by_hours_and_bad_requests(skewed, tmp_path):
     m = make_subset(skewed, tmp_path / "h", hours=100 / 20 / 3600, seed=0, window=25)
     assert 100 <= m["frames"] < 125
-    with pytest.raises(DatasetError, match="impossible"):
+    with pytest.raises(DatasetError, match=r"fraction must be in \(0, 1\], not 2.0$"):
         make_subset(skewed, tmp_path / "x", fraction=2.0)
+    with pytest.raises(DatasetError, match="a subset of 36000 frames is impossible from"):
+        make_subset(skewed, tmp_path / "x", hours=0.5)
     with pytest.raises(DatasetError, match="not empty"):
         make_subset(skewed, tmp_path / "h", fraction=0.1)
     assert _cli("data", "subset", str(skewed), "--fraction", "0.1", "--out", str(skewed)) == 2
