@@ -36,14 +36,10 @@ def _jobs(argv: list[str]) -> list[list[str]]:
     or the command line itself when it is no sweep."""
     if not {"-m", "--multirun"} & set(argv):
         return [argv]
-    parser, overrides = OverridesParser.create(), []
-    for arg in argv:
-        if arg in ("-m", "--multirun"):
-            continue
-        try:
-            overrides += parser.parse_overrides([arg])
-        except HydraException as exc:
-            raise ConfigError(f"{arg}: {str(exc).strip().splitlines()[0]}") from None
+    try:
+        overrides = OverridesParser.create().parse_overrides([a for a in argv if a not in ("-m", "--multirun")])
+    except HydraException as exc:
+        raise ConfigError(composition_error(exc)) from None
     choices = [[f"{o.get_key_element()}={value}" for value in o.sweep_string_iterator()]
                if o.is_sweep_override() else [o.input_line] for o in overrides]
     return [list(job) for job in itertools.product(*choices)]
